@@ -1,0 +1,50 @@
+# sml -- semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)
+# SPDX-License-Identifier: GPL-3.0-or-later
+cmake_minimum_required(VERSION 3.16)
+project(sml VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(SML_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SML_BUILD_DEMO "Build the sml program and the examples" ON)
+
+find_program(SML_CCACHE ccache)
+if(SML_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SML_CCACHE})
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(SmlDependencies)
+include(SmlModules)
+
+# The pipeline, one library per stage (scene input -> visibility -> data term
+# -> priors -> MRF solve -> output/evaluation); sml::sml gathers them all.
+sml_add_module(core        DEPENDS sml_deps)
+sml_add_module(io          DEPENDS sml_core)
+sml_add_module(visibility  DEPENDS sml_core)
+sml_add_module(data_term   DEPENDS sml_io sml_visibility)
+sml_add_module(priors      DEPENDS sml_core)
+sml_add_module(mrf         DEPENDS sml_core)
+sml_add_module(evaluation  DEPENDS sml_io sml_visibility)
+sml_add_module(synth       DEPENDS sml_io sml_visibility)
+sml_add_module(pipeline    DEPENDS sml_data_term sml_priors sml_mrf sml_evaluation)
+
+add_library(sml INTERFACE)
+target_link_libraries(sml INTERFACE sml_core sml_io sml_visibility sml_data_term
+  sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline)
+add_library(sml::sml ALIAS sml)
+
+if(SML_BUILD_DEMO)
+  add_subdirectory(demo)
+endif()
+
+if(SML_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

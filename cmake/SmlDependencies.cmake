@@ -1,0 +1,16 @@
+# Third-party dependencies, all from Debian 12 packages (see README).
+# SPDX-License-Identifier: GPL-3.0-or-later
+find_package(CGAL 5.5 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED COMPONENTS graph)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(sml_deps INTERFACE)
+target_link_libraries(sml_deps INTERFACE CGAL::CGAL Eigen3::Eigen Boost::graph
+  opencv_core opencv_imgproc opencv_imgcodecs TBB::tbb nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(sml_deps INTERFACE ${OpenCV_INCLUDE_DIRS})
+# CGAL's own TBB switch (parallel tags in CGAL algorithms).
+target_compile_definitions(sml_deps INTERFACE CGAL_LINKED_WITH_TBB)

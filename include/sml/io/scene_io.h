@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_IO_SCENE_IO_H
+#define SML_IO_SCENE_IO_H
+
+/// \file scene_io.h
+/// Reading and writing scene folders (doc/scene_format.md).
+
+#include <sml/scene.h>
+
+#include <filesystem>
+#include <vector>
+
+namespace sml {
+
+struct Scene_read_options
+{
+  /// Read gt_faces.txt and locate gt/ images.
+  bool read_ground_truth = true;
+  /// Require a likelihood file for every view (false: views without one are kept, with an empty path).
+  bool require_likelihoods = true;
+};
+
+/// Loads a scene folder: mesh (mesh.ply | mesh.off | mesh.obj, the first that
+/// exists), classes.txt, sparse/cameras.txt and sparse/images.txt, and the
+/// paths of likelihoods/ and gt/ files. The mesh is recentred (Scene::origin).
+/// \throws Input_error for any missing or malformed file.
+Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options = Scene_read_options());
+
+/// Reads a triangle mesh (PLY ASCII/binary, OFF, OBJ); polygons are
+/// triangulated (fan), keeping the face order: face i of the output is
+/// the i-th triangle of the file, polygons expanding in place.
+/// \throws Input_error
+Mesh read_mesh(const std::filesystem::path& path);
+
+/// classes.txt: "<index> <name> <r> <g> <b> [orientation]", '#' comments.
+std::vector<Class_info> read_classes(const std::filesystem::path& path);
+void write_classes(const std::filesystem::path& path, const std::vector<Class_info>& classes);
+
+/// COLMAP text model. `cameras` are returned by CAMERA_ID via the views.
+std::vector<View> read_colmap_text(const std::filesystem::path& cameras_txt, const std::filesystem::path& images_txt);
+/// Writes cameras.txt and images.txt for `views` (one camera per view, CAMERA_ID = view.camera.id).
+void write_colmap_text(const std::filesystem::path& sparse_dir, const std::vector<View>& views);
+
+/// One integer per face, mesh order (labels.txt, gt_faces.txt).
+std::vector<int> read_face_labels(const std::filesystem::path& path, std::size_t expected_faces);
+void write_face_labels(const std::filesystem::path& path, const std::vector<int>& labels);
+
+/// Reads per-face labels from labels.txt or from a labeled.ply written by sml.
+std::vector<int> read_labels_file(const std::filesystem::path& path, std::size_t expected_faces);
+
+/// Writes labeled.ply: binary little-endian PLY, vertex x y z (double, original
+/// coordinates: origin added back), face vertex_indices, int label and uchar
+/// red green blue from the classes; header lines "comment label <i> <name>".
+/// Faces with label -1 get grey.
+void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+                       const std::vector<int>& labels, const std::vector<Class_info>& classes);
+
+/// Writes `mesh` (with origin added back) as binary PLY.
+void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin);
+
+/// Reads an 8-bit single-channel PNG (gt/ images, hard label images).
+/// \throws Input_error if missing, not 8-bit single channel, or of the wrong size (when width, height > 0).
+std::vector<std::uint8_t> read_label_png(const std::filesystem::path& path, int expected_width, int expected_height,
+                                         int* width = nullptr, int* height = nullptr);
+void write_label_png(const std::filesystem::path& path, int width, int height, const std::vector<std::uint8_t>& labels);
+
+} // namespace sml
+
+#endif // SML_IO_SCENE_IO_H

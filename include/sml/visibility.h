@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_VISIBILITY_H
+#define SML_VISIBILITY_H
+
+/// \file visibility.h
+/// Which facet each pixel of a view sees: face-ID and depth buffers with exact
+/// per-pixel occlusion, by rasterization (default) or by ray casting through a
+/// CGAL AABB tree.
+
+#include <sml/camera.h>
+#include <sml/mesh.h>
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+namespace sml {
+
+/// A facet that covers no pixel centre of the view but whose centroid is
+/// visible there (not occluded): it is still recorded, with its projected area.
+struct Subpixel_face
+{
+  std::uint32_t face;
+  std::int32_t x, y;       ///< the pixel that contains the projected centroid
+  float area;              ///< projected area, in pixels (< 1 typically)
+};
+
+/// Per-pixel face IDs (-1 = background) and camera-space depths (z along the
+/// optical axis; +inf for background), row-major, `width * height`.
+struct Face_id_buffer
+{
+  int width = 0;
+  int height = 0;
+  std::vector<std::int32_t> face;
+  std::vector<float> depth;
+  std::vector<Subpixel_face> subpixel_faces;
+
+  std::int32_t at(int x, int y) const { return face[std::size_t(y) * width + x]; }
+};
+
+enum class Visibility_backend { rasterize, ray_cast };
+
+struct Visibility_options
+{
+  Visibility_backend backend = Visibility_backend::rasterize;
+  /// Drop facets whose front side faces away from the camera. Off by default:
+  /// reconstructed meshes are not always consistently oriented.
+  bool cull_back_faces = false;
+  /// Record facets smaller than a pixel whose centroid is visible.
+  bool record_subpixel_faces = true;
+  /// Relative depth tolerance of the sub-pixel centroid test.
+  double subpixel_depth_tolerance = 1e-3;
+};
+
+/// Precomputed geometry for visibility queries on one mesh, shared by all
+/// views and threads (read-only after construction). Holds the flat triangle
+/// arrays and, built on first use of the ray-casting backend, a CGAL AABB tree.
+class Visibility_context
+{
+public:
+  explicit Visibility_context(Triangle_arrays triangles);
+  ~Visibility_context();
+  Visibility_context(const Visibility_context&) = delete;
+  Visibility_context& operator=(const Visibility_context&) = delete;
+
+  const Triangle_arrays& triangles() const { return m_triangles; }
+
+  /// Renders the face-ID buffer of the view (`camera` gives the resolution;
+  /// scale it with Camera::scaled_to for a lower-resolution likelihood image).
+  /// Thread-safe.
+  Face_id_buffer render(const Camera& camera, const Pose& pose,
+                        const Visibility_options& options = Visibility_options()) const;
+
+private:
+  struct Aabb_tree_holder;
+  const Aabb_tree_holder& aabb_tree() const;
+
+  Triangle_arrays m_triangles;
+  mutable std::unique_ptr<Aabb_tree_holder> m_tree;
+  mutable std::once_flag m_tree_once;
+};
+
+} // namespace sml
+
+#endif // SML_VISIBILITY_H

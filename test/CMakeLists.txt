@@ -1,0 +1,29 @@
+# One GoogleTest executable per pipeline stage: test/NAME/*.cpp -> test_NAME.
+# SPDX-License-Identifier: GPL-3.0-or-later
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(SML_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+foreach(stage core io visibility data_term priors mrf evaluation synth pipeline)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
+  if(_tests)
+    add_executable(test_${stage} ${_tests})
+    # A stage's tests link that stage only (plus the synthesizer, which makes
+    # their data), so one stage under construction does not break the others.
+    set(_libs sml_${stage})
+    if(NOT stage STREQUAL "core" AND NOT stage STREQUAL "io" AND NOT stage STREQUAL "visibility"
+       AND NOT stage STREQUAL "mrf" AND NOT stage STREQUAL "priors")
+      list(APPEND _libs sml_synth)
+    endif()
+    if(stage STREQUAL "pipeline")
+      set(_libs sml)
+    endif()
+    target_link_libraries(test_${stage} PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
+    target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(test_${stage} PRIVATE
+      SML_TEST_DATA_DIR="${SML_TEST_DATA_DIR}"
+      SML_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 120
+      PROPERTIES LABELS ${stage})
+  endif()
+endforeach()
