@@ -55,11 +55,12 @@ struct Visibility_options
 
 /// Precomputed geometry for visibility queries on one mesh, shared by all
 /// views and threads (read-only after construction). Holds the flat triangle
-/// arrays and, built on first use of the ray-casting backend, a CGAL AABB tree.
+/// arrays and, built on first use of the ray-casting backend, a CGAL AABB tree
+/// over the `Surface_mesh` (which must outlive the context).
 class Visibility_context
 {
 public:
-  explicit Visibility_context(Triangle_arrays triangles);
+  explicit Visibility_context(const Mesh& mesh);
   ~Visibility_context();
   Visibility_context(const Visibility_context&) = delete;
   Visibility_context& operator=(const Visibility_context&) = delete;
@@ -76,6 +77,7 @@ private:
   struct Aabb_tree_holder;
   const Aabb_tree_holder& aabb_tree() const;
 
+  const Mesh& m_mesh;
   Triangle_arrays m_triangles;
   mutable std::unique_ptr<Aabb_tree_holder> m_tree;
   mutable std::once_flag m_tree_once;
