@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs what sml needs to build and test on Debian 12 (run as root, apt reachable).
+# SPDX-License-Identifier: GPL-3.0-or-later
+set -euo pipefail
+packages=(build-essential cmake ccache libcgal-dev libeigen3-dev libboost-graph-dev libopencv-dev libtbb-dev
+          libgtest-dev nlohmann-json3-dev libcli11-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi

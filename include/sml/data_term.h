@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_DATA_TERM_H
+#define SML_DATA_TERM_H
+
+/// \file data_term.h
+/// The data term of the paper: for every facet f and class l, the class
+/// likelihoods of every view integrated over the facet's visible projected area,
+/// \f[ S_f(l) = \sum_i \int_{\Omega_i(f)} I_i(l, x)\,dx, \qquad
+///     E_{data}(f, l) = -\log \max\Big(\varepsilon, \frac{S_f(l)}{\sum_{l'} S_f(l')}\Big). \f]
+/// Normalising per facet only adds a per-facet constant to the paper's
+/// \f$-\log S_f(l)\f$ (it does not change the minimiser) and keeps the
+/// costs bounded; \f$\varepsilon\f$ floors classes that no pixel supports.
+
+#include <sml/scene.h>
+#include <sml/visibility.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace sml {
+
+struct Data_term_options
+{
+  Visibility_options visibility;
+  /// Confidence given to the labelled class of a hard-label PNG.
+  float hard_confidence = 0.9f;
+  /// Called after each view with (views done, views total); may be empty.
+  std::function<void(std::size_t, std::size_t)> progress;
+};
+
+/// Per-view facts of the accumulation, for the report.
+struct View_coverage
+{
+  std::string name;
+  int width = 0, height = 0;          ///< resolution of the likelihood image (= rendered buffer)
+  std::size_t covered_pixels = 0;     ///< pixels that see a facet
+  std::size_t visible_faces = 0;      ///< facets with at least one pixel or a sub-pixel record
+  std::size_t subpixel_faces = 0;
+  bool used = false;                  ///< false when the view has no likelihood file
+};
+
+/// \f$S_f(l)\f$ for every facet, row-major `num_faces x num_classes`, and the
+/// projected area (pixels) through which each facet was seen.
+struct Class_evidence
+{
+  int num_classes = 0;
+  std::vector<double> mass;
+  std::vector<float> seen_area;
+  std::vector<View_coverage> views;
+
+  std::size_t num_faces() const { return seen_area.size(); }
+  bool seen(std::size_t f) const { return seen_area[f] > 0.f; }
+  std::size_t num_unseen() const;
+};
+
+/// Streams the views of `scene` (at most a few likelihood images in memory at
+/// once, one per TBB worker in flight), renders each view's face-ID buffer at
+/// the resolution of its likelihood image (intrinsics scaled when it differs
+/// from the camera's by a uniform factor), and sums the likelihoods per facet.
+/// The views are reduced in their order in the scene, so the result is the
+/// same whatever the number of threads.
+/// \throws Input_error for a missing or malformed likelihood file, or one whose
+/// size is not a uniform scaling of the camera's.
+Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_context& visibility,
+                                         const Data_term_options& options = Data_term_options());
+
+/// \f$E_{data}\f$ as a row-major cost table; an unseen facet gets the uniform
+/// cost \f$\log C\f$ for every class (its label then comes from its neighbours).
+std::vector<float> data_costs(const Class_evidence& evidence, float epsilon = 1e-4f);
+
+/// Normalised per-facet posteriors \f$S_f(l) / \sum_{l'} S_f(l')\f$ (uniform for unseen facets).
+std::vector<float> class_posteriors(const Class_evidence& evidence);
+
+/// The `argmax` labeling: each facet takes the class of largest \f$S_f(l)\f$.
+/// An unseen facet takes the label of the nearest seen facet across the mesh's
+/// edge adjacency (breadth-first, smallest label on ties at equal distance); a
+/// connected component that no view sees takes the most frequent label of the
+/// seen facets.
+/// \param adjacency face pairs sharing an edge (see mrf/mesh_graph.h)
+std::vector<int> argmax_labels(const Class_evidence& evidence,
+                               const std::vector<std::array<std::uint32_t, 2>>& adjacency);
+
+/// Fills label -1 entries from the nearest labelled facet (the rule of argmax_labels).
+void fill_unlabeled_from_neighbors(std::vector<int>& labels,
+                                   const std::vector<std::array<std::uint32_t, 2>>& adjacency);
+
+} // namespace sml
+
+#endif // SML_DATA_TERM_H

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <sml/data_term.h>
+#include <sml/error.h>
+#include <sml/io/likelihood_io.h>
+
+#include <tbb/parallel_pipeline.h>
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <memory>
+#include <mutex>
+
+namespace sml {
+
+std::size_t Class_evidence::num_unseen() const
+{
+  std::size_t n = 0;
+  for (float a : seen_area)
+    if (!(a > 0.f)) ++n;
+  return n;
+}
+
+namespace internal {
+
+/// The camera of a view at the resolution of its likelihood image.
+/// \throws Input_error when the image is not a uniform scaling of the camera.
+Camera camera_for_image(const View& view, int width, int height, const std::filesystem::path& file)
+{
+  const Camera& cam = view.camera;
+  if (width == cam.width && height == cam.height) return cam;
+  const double sx = double(width) / cam.width, sy = double(height) / cam.height;
+  // A uniform factor, up to the rounding of an odd size to whole pixels.
+  const double tol = 1.0 / std::min(width, height) + 1e-9;
+  if (std::abs(sx - sy) > tol * std::max(sx, sy))
+    throw Input_error(file, "image is " + std::to_string(width) + "x" + std::to_string(height) +
+                                " but camera " + std::to_string(cam.id) + " is " + std::to_string(cam.width) + "x" +
+                                std::to_string(cam.height) + "; expected the same size or a uniform scaling of it");
+  return cam.scaled_to(width, height);
+}
+
+namespace {
+
+/// What one view contributes: the facets it sees, each with its summed class
+/// likelihoods, in the order of first appearance in the buffer.
+struct View_contribution
+{
+  std::size_t view = 0;
+  View_coverage coverage;
+  std::vector<std::uint32_t> faces;
+  std::vector<float> mass;   // faces.size() x C
+  std::vector<float> area;   // faces.size()
+};
+
+/// A per-face slot index, reused across the views one token handles; reset
+/// through the list of touched faces, so its cost is O(visible faces) per view.
+struct Slot_map
+{
+  std::vector<std::int32_t> slot;
+  explicit Slot_map(std::size_t faces) : slot(faces, -1) {}
+};
+
+void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer, int C, Slot_map& slots,
+                     View_contribution& out)
+{
+  std::vector<float> values(C);
+  auto slot_of = [&](std::uint32_t f) -> std::int32_t {
+    std::int32_t& s = slots.slot[f];
+    if (s < 0) {
+      s = static_cast<std::int32_t>(out.faces.size());
+      out.faces.push_back(f);
+      out.mass.resize(out.mass.size() + C, 0.f);
+      out.area.push_back(0.f);
+    }
+    return s;
+  };
+  std::size_t covered = 0;
+  for (int y = 0; y < buffer.height; ++y) {
+    const std::int32_t* row = buffer.face.data() + std::size_t(y) * buffer.width;
+    for (int x = 0; x < buffer.width; ++x) {
+      const std::int32_t f = row[x];
+      if (f < 0) continue;
+      ++covered;
+      const std::int32_t s = slot_of(static_cast<std::uint32_t>(f));
+      image.accumulate(x, y, 1.f, out.mass.data() + std::size_t(s) * C);
+      out.area[s] += 1.f;
+    }
+  }
+  for (const Subpixel_face& sp : buffer.subpixel_faces) {
+    const std::int32_t s = slot_of(sp.face);
+    image.accumulate(sp.x, sp.y, sp.area, out.mass.data() + std::size_t(s) * C);
+    out.area[s] += sp.area;
+  }
+  for (std::uint32_t f : out.faces) slots.slot[f] = -1;
+  out.coverage.covered_pixels = covered;
+  out.coverage.visible_faces = out.faces.size();
+  out.coverage.subpixel_faces = buffer.subpixel_faces.size();
+}
+
+} // namespace
+} // namespace internal
+
+Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_context& visibility,
+                                         const Data_term_options& options)
+{
+  const int C = scene.num_classes();
+  const std::size_t F = visibility.triangles().num_faces();
+  Class_evidence ev;
+  ev.num_classes = C;
+  ev.mass.assign(F * std::size_t(C), 0.0);
+  ev.seen_area.assign(F, 0.f);
+  ev.views.resize(scene.views.size());
+
+  // Slot maps are large (4 bytes per face); keep one per token in flight.
+  std::mutex pool_mutex;
+  std::vector<std::unique_ptr<internal::Slot_map>> pool;
+  auto take_slots = [&]() {
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    if (pool.empty()) return std::make_unique<internal::Slot_map>(F);
+    auto s = std::move(pool.back());
+    pool.pop_back();
+    return s;
+  };
+  auto give_slots = [&](std::unique_ptr<internal::Slot_map> s) {
+    std::lock_guard<std::mutex> lock(pool_mutex);
+    pool.push_back(std::move(s));
+  };
+
+  std::size_t next = 0, done = 0;
+  const std::size_t tokens = std::size_t(tbb::this_task_arena::max_concurrency()) + 1;
+  using Contribution = std::shared_ptr<internal::View_contribution>;
+  tbb::parallel_pipeline(
+    tokens,
+    tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                        [&](tbb::flow_control& fc) -> std::size_t {
+                                          if (next >= scene.views.size()) {
+                                            fc.stop();
+                                            return 0;
+                                          }
+                                          return next++;
+                                        }) &
+      tbb::make_filter<std::size_t, Contribution>(
+        tbb::filter_mode::parallel,
+        [&](std::size_t v) -> Contribution {
+          auto out = std::make_shared<internal::View_contribution>();
+          out->view = v;
+          const View& view = scene.views[v];
+          out->coverage.name = view.name;
+          if (view.likelihood_path.empty()) return out;
+          Likelihood_image image = read_likelihood_image(view.likelihood_path, C);
+          image.hard_confidence = options.hard_confidence;
+          const Camera cam = internal::camera_for_image(view, image.width(), image.height(), view.likelihood_path);
+          const Face_id_buffer buffer = visibility.render(cam, view.pose, options.visibility);
+          out->coverage.width = image.width();
+          out->coverage.height = image.height();
+          out->coverage.used = true;
+          auto slots = take_slots();
+          internal::accumulate_view(image, buffer, C, *slots, *out);
+          give_slots(std::move(slots));
+          return out;
+        }) &
+      tbb::make_filter<Contribution, void>(tbb::filter_mode::serial_in_order, [&](Contribution c) {
+        // Views are added in scene order: the sums do not depend on the threads.
+        for (std::size_t i = 0; i < c->faces.size(); ++i) {
+          const std::size_t f = c->faces[i];
+          double* dst = ev.mass.data() + f * C;
+          const float* src = c->mass.data() + i * C;
+          for (int l = 0; l < C; ++l) dst[l] += src[l];
+          ev.seen_area[f] += c->area[i];
+        }
+        ev.views[c->view] = std::move(c->coverage);
+        ++done;
+        if (options.progress) options.progress(done, scene.views.size());
+      }));
+  return ev;
+}
+
+} // namespace sml
