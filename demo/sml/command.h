@@ -1,0 +1,67 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_DEMO_COMMAND_H
+#define SML_DEMO_COMMAND_H
+
+// The subcommands of the sml program. Each registers its options on the CLI11
+// app and returns the function that runs it; main() maps exceptions to the
+// documented exit codes (sml/error.h).
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace sml::cli {
+
+using Run = std::function<int()>;
+
+Run add_synth_command(CLI::App& app);
+Run add_label_command(CLI::App& app);
+Run add_evaluate_command(CLI::App& app);
+Run add_demo_command(CLI::App& app);
+
+/// Global switches shared by every subcommand.
+struct Global_options
+{
+  int threads = 0;      ///< 0: all cores
+  bool quiet = false;
+  bool verbose = false;
+};
+Global_options& global_options();
+
+/// Log lines go to stderr (results and tables to stdout).
+void log(const std::string& line);
+void log_verbose(const std::string& line);
+
+/// Wall-clock stopwatch.
+class Stopwatch
+{
+public:
+  Stopwatch() : m_start(std::chrono::steady_clock::now()) {}
+  double seconds() const
+  {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
+  }
+  double lap()
+  {
+    const auto now = std::chrono::steady_clock::now();
+    const double s = std::chrono::duration<double>(now - m_start).count();
+    m_start = now;
+    return s;
+  }
+
+private:
+  std::chrono::steady_clock::time_point m_start;
+};
+
+/// Creates `dir` (and parents) or throws Output_error naming it.
+void make_output_dir(const std::filesystem::path& dir);
+/// Writes `json` to `path` atomically, pretty-printed.
+void write_json(const std::filesystem::path& path, const nlohmann::json& json);
+
+} // namespace sml::cli
+
+#endif // SML_DEMO_COMMAND_H

@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// sml: semantic mesh labeling from calibrated images and their 2D segmentations.
+#include "command.h"
+
+#include <sml/atomic_file.h>
+#include <sml/error.h>
+
+#include <tbb/global_control.h>
+
+#include <iostream>
+#include <memory>
+#include <new>
+
+namespace sml::cli {
+
+Global_options& global_options()
+{
+  static Global_options options;
+  return options;
+}
+
+void log(const std::string& line)
+{
+  if (!global_options().quiet) std::cerr << "[sml] " << line << std::endl;
+}
+
+void log_verbose(const std::string& line)
+{
+  if (global_options().verbose && !global_options().quiet) std::cerr << "[sml] " << line << std::endl;
+}
+
+void make_output_dir(const std::filesystem::path& dir)
+{
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw Output_error(dir.string() + ": cannot create the output folder" + (ec ? " (" + ec.message() + ")" : ""));
+}
+
+void write_json(const std::filesystem::path& path, const nlohmann::json& json)
+{
+  write_file_atomically(path, json.dump(2) + "\n");
+}
+
+} // namespace sml::cli
+
+int main(int argc, char** argv)
+{
+  using namespace sml::cli;
+  CLI::App app{"sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)", "sml"};
+  app.set_version_flag("--version", std::string("sml ") + SML_VERSION);
+  app.require_subcommand(1);
+  Global_options& g = global_options();
+  app.add_option("--threads", g.threads, "Worker threads (0: all cores); results do not depend on it")
+    ->check(CLI::NonNegativeNumber);
+  app.add_flag("--quiet,-q", g.quiet, "Only errors on stderr");
+  app.add_flag("--verbose,-v", g.verbose, "More log lines");
+
+  std::vector<std::pair<CLI::App*, Run>> commands;
+  auto add = [&](Run (*adder)(CLI::App&)) {
+    const std::size_t before = app.get_subcommands({}).size();
+    Run run = adder(app);
+    commands.emplace_back(app.get_subcommands({})[before], std::move(run));
+  };
+  add(&add_synth_command);
+  add(&add_label_command);
+  add(&add_evaluate_command);
+  add(&add_demo_command);
+  // Global switches are accepted after the subcommand too.
+  for (auto& c : commands) c.first->fallthrough();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? sml::exit_ok : sml::exit_usage;
+  }
+
+  std::unique_ptr<tbb::global_control> threads;
+  if (g.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, g.threads);
+
+  try {
+    for (auto& c : commands)
+      if (c.first->parsed()) return c.second();
+  } catch (const sml::Input_error& e) {
+    std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_bad_input;
+  } catch (const sml::Output_error& e) {
+    std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_output_error;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "sml: error: out of memory" << std::endl;
+    return sml::exit_out_of_memory;
+  } catch (const std::exception& e) {
+    std::cerr << "sml: internal error: " << e.what() << std::endl;
+    return sml::exit_failure;
+  }
+  return sml::exit_failure;
+}
