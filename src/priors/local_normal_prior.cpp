@@ -1,0 +1,356 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <sml/priors/local_normal_prior.h>
+
+#include "priors/input_checks.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/parallel_sort.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace sml {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0)
+{
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+int azimuth_bin_of(const Eigen::Vector3d& n, int bins)
+{
+  const int b = static_cast<int>((azimuth(n) + M_PI) * (bins / (2.0 * M_PI)));
+  return std::min(std::max(b, 0), bins - 1);
+}
+
+int inclination_bin_of(const Eigen::Vector3d& n, int bins)
+{
+  const int b = static_cast<int>(inclination(n) * (bins / M_PI));
+  return std::min(std::max(b, 0), bins - 1);
+}
+
+void check_options(const Local_prior_options& o)
+{
+  const char* who = "local_normal_prior";
+  if (!std::isfinite(o.cell_size) || o.cell_size < 0.0)
+    throw std::invalid_argument(std::string(who) + ": cell_size must be a finite length >= 0");
+  if (o.cell_size == 0.0 && !(std::isfinite(o.cell_fraction) && o.cell_fraction > 0.0))
+    throw std::invalid_argument(std::string(who) + ": cell_fraction must be > 0 when cell_size is 0");
+  // Bins are packed in 16 bits each (Local_normal_histograms::face_bins).
+  if (o.azimuth_bins < 1 || o.azimuth_bins > 65535 || o.inclination_bins < 1 || o.inclination_bins > 65535)
+    throw std::invalid_argument(std::string(who) + ": bin counts must be in [1, 65535]");
+  internal::check_epsilon(who, o.epsilon);
+}
+
+struct Centroid_box
+{
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
+  std::size_t first_bad = std::numeric_limits<std::size_t>::max(); // first non-finite centroid
+};
+
+Centroid_box centroid_box(const std::vector<Eigen::Vector3d>& centroids)
+{
+  return tbb::parallel_reduce(
+    tbb::blocked_range<std::size_t>(0, centroids.size(), 1 << 14), Centroid_box(),
+    [&](const tbb::blocked_range<std::size_t>& r, Centroid_box box) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+        const Eigen::Vector3d& c = centroids[f];
+        if (!c.allFinite()) { box.first_bad = std::min(box.first_bad, f); continue; }
+        box.lo = box.lo.cwiseMin(c);
+        box.hi = box.hi.cwiseMax(c);
+      }
+      return box;
+    },
+    [](Centroid_box a, const Centroid_box& b) {
+      a.lo = a.lo.cwiseMin(b.lo);
+      a.hi = a.hi.cwiseMax(b.hi);
+      a.first_bad = std::min(a.first_bad, b.first_bad);
+      return a;
+    });
+}
+
+// Weights as fixed-point integers so that the histogram sums are exact, hence
+// independent of the order of summation and of the thread count. 2^31 units
+// for the largest weight leave room for 2^33 faces in a 64-bit counter.
+std::vector<std::uint64_t> fixed_point_weights(const std::vector<double>& weights)
+{
+  if (weights.empty()) return {};
+  const double w_max = *std::max_element(weights.begin(), weights.end());
+  std::vector<std::uint64_t> q(weights.size(), 0);
+  if (w_max <= 0.0) return q;
+  const double scale = 2147483648.0 / w_max;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, weights.size(), 1 << 14),
+                    [&](const tbb::blocked_range<std::size_t>& r) {
+                      for (std::size_t f = r.begin(); f != r.end(); ++f)
+                        q[f] = static_cast<std::uint64_t>(std::llround(weights[f] * scale));
+                    });
+  return q;
+}
+
+} // namespace
+
+int Local_normal_histograms::azimuth_bin(const Eigen::Vector3d& n) const
+{
+  return azimuth_bin_of(n, azimuth_bins);
+}
+
+int Local_normal_histograms::inclination_bin(const Eigen::Vector3d& n) const
+{
+  return inclination_bin_of(n, inclination_bins);
+}
+
+std::uint64_t Local_normal_histograms::class_total(std::size_t cell, int label) const
+{
+  const std::uint64_t* b = block(cell, label);
+  std::uint64_t total = 0;
+  for (int i = 0; i < azimuth_bins; ++i) total += b[i];
+  return total;
+}
+
+Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::Vector3d>& normals,
+                                                      const std::vector<Eigen::Vector3d>& centroids,
+                                                      const std::vector<int>& labels, int num_classes,
+                                                      const Local_prior_options& options,
+                                                      const std::vector<double>& face_weights,
+                                                      Local_prior_stats* stats)
+{
+  const Clock::time_point t0 = Clock::now();
+  const char* who = "local_normal_prior";
+  const std::size_t F = normals.size();
+  if (centroids.size() != F)
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(centroids.size()) + " centroids for " +
+                                std::to_string(F) + " normals");
+  internal::check_labels(who, labels, F, num_classes);
+  internal::check_face_weights(who, face_weights, F);
+  check_options(options);
+  if (F > std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument(std::string(who) + ": more than 2^32 - 1 faces");
+
+  Local_normal_histograms h;
+  h.num_classes = num_classes;
+  h.azimuth_bins = options.azimuth_bins;
+  h.inclination_bins = options.inclination_bins;
+  const int A = h.azimuth_bins;
+  const int I = h.inclination_bins;
+  const std::size_t L = std::size_t(num_classes);
+  const std::size_t B = std::size_t(A + I);
+
+  // The lattice: cubes of edge d from the minimum corner of the centroids' box.
+  const Centroid_box box = centroid_box(centroids);
+  if (box.first_bad != std::numeric_limits<std::size_t>::max())
+    throw std::invalid_argument(std::string(who) + ": centroid of face " + std::to_string(box.first_bad) +
+                                " is not finite");
+  if (F > 0) {
+    const Eigen::Vector3d extent = box.hi - box.lo;
+    double d = options.cell_size > 0.0 ? options.cell_size : options.cell_fraction * extent.maxCoeff();
+    if (!(d > 0.0)) d = 1.0; // all centroids at one point: a single cell of any size
+    h.origin = box.lo;
+    h.cell_size = d;
+    double num_grid_cells = 1.0;
+    for (int a = 0; a < 3; ++a) {
+      const double n = std::floor(extent[a] / d) + 1.0;
+      num_grid_cells *= n;
+      h.grid_dims[a] = static_cast<std::int64_t>(std::min(n, 4.0e18));
+    }
+    if (num_grid_cells > 4.0e18)
+      throw std::invalid_argument(std::string(who) + ": cell size " + std::to_string(d) +
+                                  " is too small for the scene (more than 4e18 lattice cells)");
+  }
+  const std::int64_t nx = h.grid_dims[0], ny = h.grid_dims[1], nz = h.grid_dims[2];
+  const std::uint64_t num_grid_cells = F > 0 ? std::uint64_t(nx) * std::uint64_t(ny) * std::uint64_t(nz) : 0;
+
+  // Per face: the lattice key of its centroid and the bins of its normal.
+  std::vector<std::uint64_t> keys(F);
+  h.face_bins.resize(F);
+  const double inv_d = F > 0 ? 1.0 / h.cell_size : 0.0;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const Eigen::Vector3d q = (centroids[f] - h.origin) * inv_d;
+      const std::int64_t ix = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.x()), 0), nx - 1);
+      const std::int64_t iy = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.y()), 0), ny - 1);
+      const std::int64_t iz = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.z()), 0), nz - 1);
+      keys[f] = (std::uint64_t(iz) * std::uint64_t(ny) + std::uint64_t(iy)) * std::uint64_t(nx) + std::uint64_t(ix);
+      const Eigen::Vector3d& n = normals[f];
+      h.face_bins[f] = has_normal_direction(n)
+                         ? std::uint32_t(azimuth_bin_of(n, A)) | (std::uint32_t(inclination_bin_of(n, I)) << 16)
+                         : Local_normal_histograms::no_normal;
+    }
+  });
+
+  // Only the non-empty cells get an index (in increasing key order, so the
+  // numbering does not depend on the threads). A small lattice is compacted
+  // through a dense table of all its cells, a large and sparse one by sorting
+  // the keys: the table would cost more than the sort beyond a few entries per face.
+  h.face_cell.resize(F);
+  if (num_grid_cells <= 4 * std::uint64_t(F) + (1u << 16)) {
+    std::vector<std::atomic<std::uint32_t>> table(num_grid_cells); // value-initialised: zeros
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f) table[keys[f]].store(1, std::memory_order_relaxed);
+    });
+    for (std::uint64_t k = 0; k < num_grid_cells; ++k) {
+      if (table[k].load(std::memory_order_relaxed) == 0) continue;
+      table[k].store(std::uint32_t(h.cell_keys.size()), std::memory_order_relaxed);
+      h.cell_keys.push_back(k);
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        h.face_cell[f] = table[keys[f]].load(std::memory_order_relaxed);
+    });
+  } else {
+    h.cell_keys = keys;
+    tbb::parallel_sort(h.cell_keys.begin(), h.cell_keys.end());
+    h.cell_keys.erase(std::unique(h.cell_keys.begin(), h.cell_keys.end()), h.cell_keys.end());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 12), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        h.face_cell[f] = std::uint32_t(std::lower_bound(h.cell_keys.begin(), h.cell_keys.end(), keys[f]) -
+                                       h.cell_keys.begin());
+    });
+  }
+  keys.clear();
+  keys.shrink_to_fit();
+
+  // The counts. Integer sums are exact, so any split of the faces among the
+  // threads gives the same bytes. Few counters: one private copy per thread,
+  // summed at the end (no sharing in the hot loop). Many counters (small
+  // cells): private copies would multiply the memory, while collisions are
+  // rare, so relaxed atomic increments on one shared array.
+  const std::size_t num_counters = h.num_cells() * L * B;
+  const std::vector<std::uint64_t> q = fixed_point_weights(face_weights);
+  const auto for_each_counted_face = [&](auto&& add) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
+      add(r);
+    });
+  };
+  std::size_t counted = 0;
+  for (std::size_t f = 0; f < F; ++f)
+    counted += (labels[f] >= 0 && h.face_bins[f] != Local_normal_histograms::no_normal &&
+                (q.empty() || q[f] > 0)) ? 1 : 0;
+  const std::size_t threads = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  if (num_counters * threads <= std::max<std::size_t>(2 * F, 1u << 16)) {
+    tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local(
+      [&] { return std::vector<std::uint64_t>(num_counters, 0); });
+    for_each_counted_face([&](const tbb::blocked_range<std::size_t>& r) {
+      std::vector<std::uint64_t>& c = local.local();
+      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+        const std::uint32_t bins = h.face_bins[f];
+        if (labels[f] < 0 || bins == Local_normal_histograms::no_normal) continue;
+        const std::uint64_t w = q.empty() ? 1 : q[f];
+        std::uint64_t* b = c.data() + (std::size_t(h.face_cell[f]) * L + std::size_t(labels[f])) * B;
+        b[bins & 0xFFFFu] += w;
+        b[A + (bins >> 16)] += w;
+      }
+    });
+    h.counts.assign(num_counters, 0);
+    for (const std::vector<std::uint64_t>& c : local)
+      for (std::size_t i = 0; i < num_counters; ++i) h.counts[i] += c[i];
+  } else {
+    std::vector<std::atomic<std::uint64_t>> shared(num_counters); // value-initialised: zeros
+    for_each_counted_face([&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+        const std::uint32_t bins = h.face_bins[f];
+        if (labels[f] < 0 || bins == Local_normal_histograms::no_normal) continue;
+        const std::uint64_t w = q.empty() ? 1 : q[f];
+        std::atomic<std::uint64_t>* b = shared.data() + (std::size_t(h.face_cell[f]) * L + std::size_t(labels[f])) * B;
+        b[bins & 0xFFFFu].fetch_add(w, std::memory_order_relaxed);
+        b[A + (bins >> 16)].fetch_add(w, std::memory_order_relaxed);
+      }
+    });
+    h.counts.resize(num_counters);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_counters, 1 << 14),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t i = r.begin(); i != r.end(); ++i)
+                          h.counts[i] = shared[i].load(std::memory_order_relaxed);
+                      });
+  }
+
+  if (stats) {
+    stats->cell_size = h.cell_size;
+    stats->grid_dims = h.grid_dims;
+    stats->non_empty_cells = h.num_cells();
+    stats->counted_faces = counted;
+    stats->histogram_bytes = h.counts.size() * sizeof(std::uint64_t) + h.cell_keys.size() * sizeof(std::uint64_t) +
+                             (h.face_cell.size() + h.face_bins.size()) * sizeof(std::uint32_t);
+    stats->histogram_seconds = seconds_since(t0);
+  }
+  return h;
+}
+
+std::vector<float> local_normal_costs(const Local_normal_histograms& h, const Local_prior_options& options)
+{
+  internal::check_epsilon("local_normal_costs", options.epsilon);
+  const std::size_t F = h.face_cell.size();
+  const std::size_t L = std::size_t(h.num_classes);
+  const std::size_t A = std::size_t(h.azimuth_bins);
+  if (h.face_bins.size() != F || h.counts.size() != h.num_cells() * L * std::size_t(h.bins_per_class()))
+    throw std::invalid_argument("local_normal_costs: inconsistent histograms");
+  const bool per_cell = options.normalization == Histogram_normalization::per_cell;
+  const double eps = options.epsilon;
+  const float cap = static_cast<float>(-std::log(eps));
+
+  // Per (cell, class): n_kl, and the denominator that makes the product of
+  // the two histogram values a probability: n_kl^2 for per_class (two
+  // class-conditional marginals), n_k n_kl for per_cell (see the header).
+  std::vector<double> class_total(h.num_cells() * L);
+  std::vector<double> denominator(h.num_cells() * L);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, h.num_cells(), 256), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t c = r.begin(); c != r.end(); ++c) {
+      double cell_total = 0.0;
+      for (std::size_t l = 0; l < L; ++l) {
+        class_total[c * L + l] = double(h.class_total(c, int(l)));
+        cell_total += class_total[c * L + l];
+      }
+      for (std::size_t l = 0; l < L; ++l)
+        denominator[c * L + l] = class_total[c * L + l] * (per_cell ? cell_total : class_total[c * L + l]);
+    }
+  });
+
+  std::vector<float> costs(F * L);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 12), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      float* out = costs.data() + f * L;
+      const std::uint32_t bins = h.face_bins[f];
+      if (bins == Local_normal_histograms::no_normal) {
+        std::fill(out, out + L, 0.0f);
+        continue;
+      }
+      const std::size_t c = h.face_cell[f];
+      const std::size_t az = bins & 0xFFFFu, inc = A + (bins >> 16);
+      for (std::size_t l = 0; l < L; ++l) {
+        const double n = class_total[c * L + l];
+        if (n == 0.0) { out[l] = cap; continue; }
+        const std::uint64_t* b = h.block(c, int(l));
+        const double p = double(b[az]) * double(b[inc]) / denominator[c * L + l];
+        out[l] = p > eps ? static_cast<float>(-std::log(p)) : cap;
+      }
+    }
+  });
+  return costs;
+}
+
+std::vector<float> local_normal_prior(const std::vector<Eigen::Vector3d>& normals,
+                                      const std::vector<Eigen::Vector3d>& centroids,
+                                      const std::vector<int>& labels, int num_classes,
+                                      const Local_prior_options& options, Local_prior_stats* stats,
+                                      const std::vector<double>& face_weights)
+{
+  const Local_normal_histograms h =
+    build_local_normal_histograms(normals, centroids, labels, num_classes, options, face_weights, stats);
+  const Clock::time_point t0 = Clock::now();
+  std::vector<float> costs = local_normal_costs(h, options);
+  if (stats) stats->cost_seconds = seconds_since(t0);
+  return costs;
+}
+
+} // namespace sml
