@@ -56,7 +56,7 @@ struct Class_evidence
   std::size_t num_unseen() const;
 };
 
-/// Streams the views of `scene` (at most a few likelihood images in memory at
+/// Streams the `views` (at most a few likelihood images in memory at
 /// once, one per TBB worker in flight), renders each view's face-ID buffer at
 /// the resolution of its likelihood image (intrinsics scaled when it differs
 /// from the camera's by a uniform factor), and sums the likelihoods per facet.
@@ -64,8 +64,16 @@ struct Class_evidence
 /// same whatever the number of threads.
 /// \throws Input_error for a missing or malformed likelihood file, or one whose
 /// size is not a uniform scaling of the camera's.
-Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_context& visibility,
+Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num_classes,
+                                         const Visibility_context& visibility,
                                          const Data_term_options& options = Data_term_options());
+
+/// accumulate_class_evidence over the views and classes of `scene`.
+inline Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_context& visibility,
+                                                const Data_term_options& options = Data_term_options())
+{
+  return accumulate_class_evidence(scene.views, scene.num_classes(), visibility, options);
+}
 
 /// \f$E_{data}\f$ as a row-major cost table; an unseen facet gets the uniform
 /// cost \f$\log C\f$ for every class (its label then comes from its neighbours).

@@ -99,16 +99,16 @@ void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer
 } // namespace
 } // namespace internal
 
-Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_context& visibility,
-                                         const Data_term_options& options)
+Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num_classes,
+                                         const Visibility_context& visibility, const Data_term_options& options)
 {
-  const int C = scene.num_classes();
+  const int C = num_classes;
   const std::size_t F = visibility.triangles().num_faces();
   Class_evidence ev;
   ev.num_classes = C;
   ev.mass.assign(F * std::size_t(C), 0.0);
   ev.seen_area.assign(F, 0.f);
-  ev.views.resize(scene.views.size());
+  ev.views.resize(views.size());
 
   // Slot maps are large (4 bytes per face); keep one per token in flight.
   std::mutex pool_mutex;
@@ -132,7 +132,7 @@ Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_co
     tokens,
     tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
                                         [&](tbb::flow_control& fc) -> std::size_t {
-                                          if (next >= scene.views.size()) {
+                                          if (next >= views.size()) {
                                             fc.stop();
                                             return 0;
                                           }
@@ -143,7 +143,7 @@ Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_co
         [&](std::size_t v) -> Contribution {
           auto out = std::make_shared<internal::View_contribution>();
           out->view = v;
-          const View& view = scene.views[v];
+          const View& view = views[v];
           out->coverage.name = view.name;
           if (view.likelihood_path.empty()) return out;
           Likelihood_image image = read_likelihood_image(view.likelihood_path, C);
@@ -169,7 +169,7 @@ Class_evidence accumulate_class_evidence(const Scene& scene, const Visibility_co
         }
         ev.views[c->view] = std::move(c->coverage);
         ++done;
-        if (options.progress) options.progress(done, scene.views.size());
+        if (options.progress) options.progress(done, views.size());
       }));
   return ev;
 }

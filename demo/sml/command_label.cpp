@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// sml label --scene DIR --out DIR [--method mrf|argmax] [--prior local|none|gravity|global] ...
+#include "command.h"
+#include "report_json.h"
+
+#include <sml/io/scene_io.h>
+#include <sml/label_faces.h>
+
+#include <iostream>
+
+namespace sml::cli {
+
+Run add_label_command(CLI::App& app)
+{
+  struct Args
+  {
+    std::filesystem::path scene, out;
+    std::string method = "mrf", prior = "local", normalization = "per-class", backend = "rasterize";
+    std::string histograms_from = "coarse";
+    std::optional<double> mu1, mu2, mu3, cell_size, cell_fraction;
+    int azimuth_bins = 16, inclination_bins = 8, max_sweeps = 20;
+    double tolerance = 1e-6;
+    std::vector<double> up{0.0, 0.0, 1.0};
+    float hard_confidence = 0.9f;
+    bool cull_back_faces = false;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
+  cmd->add_option("--scene", a->scene, "Scene folder (doc/scene_format.md)")->required();
+  cmd->add_option("--out", a->out, "Output folder: labeled.ply, labels.txt, report.json")->required();
+  cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
+    ->check(CLI::IsMember({"mrf", "argmax"}))->capture_default_str();
+  cmd->add_option("--prior", a->prior, "Orientation prior")
+    ->check(CLI::IsMember({"local", "none", "gravity", "global"}))->capture_default_str();
+  cmd->add_option("--mu1", a->mu1, "Weight of the prior (default: per prior, see the manual)");
+  cmd->add_option("--mu2", a->mu2, "Weight of the discontinuity term");
+  cmd->add_option("--mu3", a->mu3, "Weight of the Potts smoothness term");
+  auto* cs = cmd->add_option("--cell-size", a->cell_size, "Lattice cell edge, in scene units")->check(CLI::PositiveNumber);
+  cmd->add_option("--cell-fraction", a->cell_fraction, "Lattice cell edge as a fraction of the largest bounding-box extent (default 0.15)")
+    ->check(CLI::Range(1e-6, 1.0))->excludes(cs);
+  cmd->add_option("--azimuth-bins", a->azimuth_bins, "Azimuth histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
+  cmd->add_option("--inclination-bins", a->inclination_bins, "Inclination histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
+  cmd->add_option("--normalization", a->normalization, "Local histograms: per-class = p(n|l,cell), per-cell = p(n,l|cell)")
+    ->check(CLI::IsMember({"per-class", "per-cell"}))->capture_default_str();
+  cmd->add_option("--histograms-from", a->histograms_from, "coarse (the method) or gt (oracle from gt_faces.txt, analysis only)")
+    ->check(CLI::IsMember({"coarse", "gt"}))->capture_default_str();
+  cmd->add_option("--up", a->up, "Up vector of the gravity prior")->expected(3)->capture_default_str();
+  cmd->add_option("--max-sweeps", a->max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--tolerance", a->tolerance, "Stop when a sweep lowers the energy by less than this fraction")->capture_default_str();
+  cmd->add_option("--hard-confidence", a->hard_confidence, "Likelihood of the labelled class in hard-label PNGs")
+    ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+  cmd->add_option("--visibility", a->backend, "Visibility backend")->check(CLI::IsMember({"rasterize", "ray-cast"}))->capture_default_str();
+  cmd->add_flag("--cull-back-faces", a->cull_back_faces, "Facets facing away from a camera are not seen by it");
+
+  return [a]() {
+    Stopwatch total, clock;
+    make_output_dir(a->out);
+    const Scene scene = read_scene(a->scene);
+    const double load_seconds = clock.lap();
+    log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
+        " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");
+
+    Labeling_options o;
+    o.method = a->method == "argmax" ? Labeling_method::argmax : Labeling_method::mrf;
+    parse_prior(a->prior, o.prior);
+    o.mu1 = a->mu1;
+    o.mu2 = a->mu2;
+    o.mu3 = a->mu3;
+    if (a->cell_size) o.local.cell_size = *a->cell_size;
+    if (a->cell_fraction) o.local.cell_fraction = *a->cell_fraction;
+    o.local.azimuth_bins = a->azimuth_bins;
+    o.local.inclination_bins = a->inclination_bins;
+    o.local.normalization = a->normalization == "per-cell" ? Histogram_normalization::per_cell
+                                                           : Histogram_normalization::per_class;
+    o.histograms_from = a->histograms_from == "gt" ? Histogram_source::ground_truth : Histogram_source::coarse;
+    o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
+    o.solver.max_sweeps = a->max_sweeps;
+    o.solver.relative_tolerance = a->tolerance;
+    o.data.hard_confidence = a->hard_confidence;
+    o.data.visibility.backend = a->backend == "ray-cast" ? Visibility_backend::ray_cast : Visibility_backend::rasterize;
+    o.data.visibility.cull_back_faces = a->cull_back_faces;
+    o.data.progress = [](std::size_t done, std::size_t n) {
+      log_verbose("data term: view " + std::to_string(done) + "/" + std::to_string(n));
+    };
+    if (o.histograms_from == Histogram_source::ground_truth && scene.gt_faces.empty())
+      throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
+
+    const Scene_labeling result = label_scene(scene, o);
+    const Labeling_report& r = result.report;
+    log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
+    if (o.method == Labeling_method::mrf)
+      log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
+          std::to_string(r.coarse_seconds) + " s, prior " + std::to_string(r.prior_seconds) + " s, fine " +
+          std::to_string(r.fine_seconds) + " s");
+
+    clock.lap();
+    write_labeled_ply(a->out / "labeled.ply", scene.mesh, scene.origin, result.labels, scene.classes);
+    write_face_labels(a->out / "labels.txt", result.labels);
+    const double write_seconds = clock.lap();
+
+    nlohmann::json report;
+    report["command"] = "label";
+    report["inputs"] = {{"scene", a->scene.string()},
+                        {"mesh", scene.mesh_path.string()},
+                        {"faces", scene.mesh.number_of_faces()},
+                        {"views", scene.views.size()},
+                        {"classes", class_names_json(scene.classes)}};
+    report["parameters"] = labeling_options_json(o, r);
+    report["result"] = labeling_report_json(r);
+    report["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
+                         {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
+                         {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
+                         {"fine", r.fine_seconds},      {"write", write_seconds},
+                         {"total", total.seconds()}};
+    report["outputs"] = {{"labeled_ply", (a->out / "labeled.ply").string()},
+                         {"labels", (a->out / "labels.txt").string()}};
+    write_json(a->out / "report.json", report);
+    log("wrote " + (a->out / "labeled.ply").string() + " in " + std::to_string(total.seconds()) + " s total");
+    return int(exit_ok);
+  };
+}
+
+} // namespace sml::cli

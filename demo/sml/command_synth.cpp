@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// sml synth --preset street --out DIR [--seed --difficulty --faces --views --width --height --dtype]
+#include "command.h"
+#include "synth_args.h"
+
+#include <iostream>
+
+namespace sml::cli {
+
+Run add_synth_command(CLI::App& app)
+{
+  auto a = std::make_shared<Synth_args>();
+  CLI::App* cmd = app.add_subcommand("synth", "Synthesize a scene folder with ground truth and noisy likelihoods");
+  cmd->add_option("--out", a->out, "Scene folder to write")->required();
+  add_synth_options(*cmd, *a);
+  return [a]() {
+    Stopwatch clock;
+    const synth::Synth_options o = a->options();
+    make_output_dir(a->out);
+    const synth::Synth_summary s = synth::synthesize_scene(o, a->out);
+    log("synthesized " + std::string(synth::preset_name(o.preset)) + ": " + std::to_string(s.faces) + " faces, " +
+        std::to_string(s.views) + " views in " + std::to_string(clock.seconds()) + " s; argmax face accuracy " +
+        std::to_string(s.argmax_face_accuracy));
+    nlohmann::json j = synth_summary_json(o, s);
+    write_json(a->out / "synth.json", j);
+    return int(exit_ok);
+  };
+}
+
+} // namespace sml::cli

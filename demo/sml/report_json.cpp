@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "report_json.h"
+
+namespace sml::cli {
+
+nlohmann::json class_names_json(const std::vector<Class_info>& classes)
+{
+  nlohmann::json j = nlohmann::json::array();
+  for (const Class_info& c : classes) j.push_back(c.name);
+  return j;
+}
+
+namespace {
+nlohmann::json solve_json(const Alpha_expansion_result& r)
+{
+  return {{"initial_energy", r.initial_energy}, {"energy", r.energy},   {"sweep_energies", r.sweep_energies},
+          {"sweeps", r.sweeps},                 {"expansions", r.expansions}, {"seconds", r.seconds}};
+}
+} // namespace
+
+nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_report& r)
+{
+  nlohmann::json j;
+  j["method"] = o.method == Labeling_method::mrf ? "mrf" : "argmax";
+  j["prior"] = prior_name(o.prior);
+  j["mu1"] = r.weights.mu1;
+  j["mu2"] = r.weights.mu2;
+  j["mu3"] = r.weights.mu3;
+  j["coarse_smoothness"] = o.coarse_smoothness;
+  j["data_epsilon"] = o.data_epsilon;
+  j["local"] = {{"cell_size", o.local.cell_size},
+                {"cell_fraction", o.local.cell_fraction},
+                {"cell_size_used", r.local.cell_size},
+                {"azimuth_bins", o.local.azimuth_bins},
+                {"inclination_bins", o.local.inclination_bins},
+                {"normalization", o.local.normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class"},
+                {"epsilon", o.local.epsilon}};
+  j["histograms_from"] = o.histograms_from == Histogram_source::coarse ? "coarse" : "gt";
+  j["up"] = {o.up.x(), o.up.y(), o.up.z()};
+  j["max_sweeps"] = o.solver.max_sweeps;
+  j["tolerance"] = o.solver.relative_tolerance;
+  j["hard_confidence"] = o.data.hard_confidence;
+  j["visibility"] = o.data.visibility.backend == Visibility_backend::rasterize ? "rasterize" : "ray-cast";
+  j["cull_back_faces"] = o.data.visibility.cull_back_faces;
+  return j;
+}
+
+nlohmann::json labeling_report_json(const Labeling_report& r)
+{
+  nlohmann::json j;
+  j["faces"] = r.faces;
+  j["edges"] = r.edges;
+  j["faces_unseen"] = r.unseen_faces;
+  j["faces_without_normal"] = r.faces_without_normal;
+  nlohmann::json views = nlohmann::json::array();
+  for (const View_coverage& v : r.views)
+    views.push_back({{"name", v.name},
+                     {"used", v.used},
+                     {"width", v.width},
+                     {"height", v.height},
+                     {"covered_pixels", v.covered_pixels},
+                     {"visible_faces", v.visible_faces},
+                     {"subpixel_faces", v.subpixel_faces}});
+  j["views"] = views;
+  j["coarse"] = solve_json(r.coarse);
+  j["fine"] = solve_json(r.fine);
+  j["local_prior"] = {{"non_empty_cells", r.local.non_empty_cells},
+                      {"grid", {r.local.grid_dims[0], r.local.grid_dims[1], r.local.grid_dims[2]}},
+                      {"counted_faces", r.local.counted_faces},
+                      {"histogram_bytes", r.local.histogram_bytes}};
+  j["energy"] = {{"total", r.total_energy},
+                 {"data", r.data_energy},
+                 {"prior", r.prior_energy},
+                 {"disc", r.disc_energy},
+                 {"smooth", r.smooth_energy}};
+  return j;
+}
+
+} // namespace sml::cli
