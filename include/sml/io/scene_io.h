@@ -32,6 +32,27 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
 /// \throws Input_error
 Mesh read_mesh(const std::filesystem::path& path);
 
+/// What read_mesh did to turn the polygons of a file into a `Surface_mesh`.
+struct Mesh_read_report
+{
+  std::size_t num_points = 0;          ///< vertices in the file
+  std::size_t num_polygons = 0;        ///< polygons in the file
+  std::size_t num_triangles = 0;       ///< faces of the mesh (fan triangulation of the polygons)
+  /// The soup was not a valid polygon mesh (non-manifold edges or vertices,
+  /// inconsistent orientation) and was repaired by
+  /// `CGAL::Polygon_mesh_processing::orient_polygon_soup`: face order is
+  /// kept, but some faces may be reversed and some vertices duplicated.
+  bool repaired = false;
+  std::size_t duplicated_vertices = 0; ///< vertices added by the repair
+  std::size_t reversed_faces = 0;      ///< faces whose vertex order the repair reversed
+};
+
+/// read_mesh, also telling what was done (triangulation, repair).
+/// \param path a .ply, .off or .obj file
+/// \param report filled when not null
+/// \throws Input_error
+Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report);
+
 /// classes.txt: "<index> <name> <r> <g> <b> [orientation]", '#' comments.
 std::vector<Class_info> read_classes(const std::filesystem::path& path);
 void write_classes(const std::filesystem::path& path, const std::vector<Class_info>& classes);
@@ -43,6 +64,9 @@ void write_colmap_text(const std::filesystem::path& sparse_dir, const std::vecto
 
 /// One integer per face, mesh order (labels.txt, gt_faces.txt).
 std::vector<int> read_face_labels(const std::filesystem::path& path, std::size_t expected_faces);
+/// The same, also checking that every label is -1 or a class index < `num_classes`.
+/// \throws Input_error naming the file and the line
+std::vector<int> read_face_labels(const std::filesystem::path& path, std::size_t expected_faces, int num_classes);
 void write_face_labels(const std::filesystem::path& path, const std::vector<int>& labels);
 
 /// Reads per-face labels from labels.txt or from a labeled.ply written by sml.

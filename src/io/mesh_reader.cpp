@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// read_mesh: a polygon soup from CGAL's PLY/OFF/OBJ readers, fan-triangulated
+// in place, then a Surface_mesh whose face i is the i-th triangle of the file.
+#include <sml/error.h>
+#include <sml/io/scene_io.h>
+
+#include "io/mesh_soup.h"
+
+#include <CGAL/IO/polygon_soup_io.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+
+#include <cctype>
+#include <cmath>
+
+namespace sml {
+
+namespace internal {
+
+namespace {
+
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+std::string lower_extension(const std::filesystem::path& path)
+{
+  std::string ext = path.extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
+}
+
+// Counts what orient_polygon_soup does; held by pointer because CGAL copies the visitor.
+struct Repair_visitor : PMP::Default_orientation_visitor
+{
+  Mesh_read_report* report;
+  explicit Repair_visitor(Mesh_read_report* r) : report(r) {}
+  void duplicated_vertex(std::size_t, std::size_t) { ++report->duplicated_vertices; }
+  void polygon_orientation_reversed(std::size_t) { ++report->reversed_faces; }
+};
+
+} // namespace
+
+void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
+{
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw Input_error(path, "missing");
+  const std::string ext = lower_extension(path);
+  if (ext != ".ply" && ext != ".off" && ext != ".obj")
+    throw Input_error(path, "unknown mesh format " + ext + ", expected .ply, .off or .obj");
+
+  std::vector<std::vector<std::size_t>> polygons;
+  soup.points.clear();
+  if (!CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false)))
+    throw Input_error(path, "cannot be read as a " + ext.substr(1) +
+                              " polygon mesh (CGAL's reader failed: malformed or truncated file, "
+                              "or a coordinate that is not a finite number)");
+  if (soup.points.empty() || polygons.empty()) throw Input_error(path, "the mesh has no vertices or no faces");
+
+  for (std::size_t i = 0; i < soup.points.size(); ++i) {
+    const Point_3& p = soup.points[i];
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
+      throw Input_error(path, "vertex " + std::to_string(i) + ": coordinate is not a finite number");
+  }
+
+  std::size_t num_triangles = 0;
+  for (const auto& polygon : polygons) num_triangles += polygon.size() >= 3 ? polygon.size() - 2 : 0;
+  soup.triangles.clear();
+  soup.triangles.reserve(num_triangles);
+  const std::size_t num_points = soup.points.size();
+  for (std::size_t f = 0; f < polygons.size(); ++f) {
+    const auto& polygon = polygons[f];
+    if (polygon.size() < 3)
+      throw Input_error(path, "face " + std::to_string(f) + ": " + std::to_string(polygon.size()) +
+                                " vertices, expected at least 3");
+    for (std::size_t v : polygon)
+      if (v >= num_points)
+        throw Input_error(path, "face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
+                                  " out of range, the mesh has " + std::to_string(num_points) + " vertices");
+    // Fan triangulation in place: polygon (v0 .. vn-1) -> (v0, vk, vk+1).
+    for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+      const std::array<std::size_t, 3> t{{polygon[0], polygon[k], polygon[k + 1]}};
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
+        throw Input_error(path, "face " + std::to_string(f) + " (triangle " + std::to_string(soup.triangles.size()) +
+                                  "): repeated vertex index " +
+                                  std::to_string(t[0] == t[1] || t[0] == t[2] ? t[0] : t[1]) +
+                                  "; degenerate faces are not supported (face i must be triangle i of the file): "
+                                  "remove them from the file");
+      soup.triangles.push_back(t);
+    }
+  }
+  report.num_points = num_points;
+  report.num_polygons = polygons.size();
+  report.num_triangles = soup.triangles.size();
+}
+
+Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
+{
+  Mesh mesh;
+  if (!PMP::is_polygon_soup_a_polygon_mesh(soup.triangles)) {
+    // orient_polygon_soup reverses polygons and duplicates points in place; it
+    // neither removes nor reorders polygons, so face i stays triangle i.
+    report.repaired = true;
+    PMP::orient_polygon_soup(soup.points, soup.triangles, CGAL::parameters::visitor(Repair_visitor(&report)));
+  }
+  PMP::polygon_soup_to_polygon_mesh(soup.points, soup.triangles, mesh);
+  if (mesh.number_of_faces() != soup.triangles.size())
+    throw Input_error(path, "could not build a mesh of " + std::to_string(soup.triangles.size()) +
+                              " triangles (" + std::to_string(mesh.number_of_faces()) +
+                              " faces added) even after orient_polygon_soup");
+  return mesh;
+}
+
+} // namespace internal
+
+Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report)
+{
+  Mesh_read_report local;
+  Mesh_read_report& r = report ? *report : local;
+  r = Mesh_read_report();
+  internal::Triangle_soup soup;
+  internal::read_triangle_soup(path, soup, r);
+  return internal::triangle_soup_to_mesh(path, soup, r);
+}
+
+Mesh read_mesh(const std::filesystem::path& path) { return read_mesh(path, nullptr); }
+
+} // namespace sml

@@ -1,0 +1,118 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Binary little-endian PLY output: the mesh, optionally with per-face labels
+// and colours (labeled.ply).
+#include <sml/atomic_file.h>
+#include <sml/error.h>
+#include <sml/io/scene_io.h>
+
+#include <cstring>
+#include <sstream>
+
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "sml writes binary_little_endian PLY and .npy files by copying memory: a little-endian host is required"
+#endif
+
+namespace sml {
+
+namespace {
+
+// Buffered raw writes: one ofstream::write per 1 MB instead of one per value.
+class Byte_sink
+{
+public:
+  explicit Byte_sink(std::ofstream& out) : m_out(out) { m_buffer.reserve(s_capacity); }
+  ~Byte_sink() { flush(); }
+  template <typename T>
+  void put(const T& value)
+  {
+    const char* p = reinterpret_cast<const char*>(&value);
+    m_buffer.insert(m_buffer.end(), p, p + sizeof(T));
+    if (m_buffer.size() >= s_capacity) flush();
+  }
+  void flush()
+  {
+    if (!m_buffer.empty()) m_out.write(m_buffer.data(), static_cast<std::streamsize>(m_buffer.size()));
+    m_buffer.clear();
+  }
+
+private:
+  static constexpr std::size_t s_capacity = 1 << 20;
+  std::ofstream& m_out;
+  std::vector<char> m_buffer;
+};
+
+void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+               const std::vector<int>* labels, const std::vector<Class_info>* classes)
+{
+  if (mesh.has_garbage())
+    throw std::invalid_argument("write PLY: the mesh has removed elements; call collect_garbage() first");
+  const std::size_t num_faces = mesh.number_of_faces();
+  if (labels && labels->size() != num_faces)
+    throw std::invalid_argument("write_labeled_ply: " + std::to_string(labels->size()) + " labels for " +
+                                std::to_string(num_faces) + " faces");
+  if (labels)
+    for (std::size_t f = 0; f < num_faces; ++f) {
+      const int l = (*labels)[f];
+      if (l < -1 || l >= static_cast<int>(classes->size()))
+        throw std::invalid_argument("write_labeled_ply: face " + std::to_string(f) + " has label " +
+                                    std::to_string(l) + ", expected -1 or 0.." + std::to_string(classes->size() - 1));
+    }
+
+  std::ostringstream header;
+  header << "ply\nformat binary_little_endian 1.0\ncomment written by sml\n";
+  if (classes)
+    for (const Class_info& c : *classes) header << "comment label " << c.index << ' ' << c.name << '\n';
+  header << "element vertex " << mesh.number_of_vertices() << '\n'
+         << "property double x\nproperty double y\nproperty double z\n"
+         << "element face " << num_faces << '\n'
+         << "property list uchar int vertex_indices\n";
+  if (labels) header << "property int label\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n";
+  header << "end_header\n";
+
+  Atomic_output_file file(path, true);
+  const std::string h = header.str();
+  file.stream().write(h.data(), static_cast<std::streamsize>(h.size()));
+  {
+    Byte_sink sink(file.stream());
+    for (vertex_descriptor v : mesh.vertices()) {
+      const Point_3& p = mesh.point(v);
+      sink.put(p.x() + origin.x());
+      sink.put(p.y() + origin.y());
+      sink.put(p.z() + origin.z());
+    }
+    const std::uint8_t grey[3] = {128, 128, 128};
+    for (face_descriptor f : mesh.faces()) {
+      const halfedge_descriptor h0 = mesh.halfedge(f);
+      if (mesh.next(mesh.next(mesh.next(h0))) != h0)
+        throw std::invalid_argument("write PLY: face " + std::to_string(f.idx()) + " is not a triangle");
+      sink.put(std::uint8_t(3));
+      sink.put(std::int32_t(mesh.source(h0).idx()));
+      sink.put(std::int32_t(mesh.target(h0).idx()));
+      sink.put(std::int32_t(mesh.target(mesh.next(h0)).idx()));
+      if (labels) {
+        const int l = (*labels)[f.idx()];
+        const std::uint8_t* rgb = l >= 0 ? (*classes)[l].rgb.data() : grey;
+        sink.put(std::int32_t(l));
+        sink.put(rgb[0]);
+        sink.put(rgb[1]);
+        sink.put(rgb[2]);
+      }
+    }
+  }
+  file.commit();
+}
+
+} // namespace
+
+void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+                       const std::vector<int>& labels, const std::vector<Class_info>& classes)
+{
+  write_ply(path, mesh, origin, &labels, &classes);
+}
+
+void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin)
+{
+  write_ply(path, mesh, origin, nullptr, nullptr);
+}
+
+} // namespace sml

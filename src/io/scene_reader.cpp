@@ -1,0 +1,89 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// read_scene: a scene folder (doc/scene_format.md) into a Scene.
+#include <sml/error.h>
+#include <sml/io/scene_io.h>
+
+#include "io/mesh_soup.h"
+
+#include <cmath>
+#include <limits>
+
+namespace sml {
+
+namespace {
+
+std::filesystem::path first_existing_mesh(const std::filesystem::path& folder)
+{
+  for (const char* name : {"mesh.ply", "mesh.off", "mesh.obj"}) {
+    const std::filesystem::path p = folder / name;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(p, ec)) return p;
+  }
+  throw Input_error(folder, "no mesh: expected mesh.ply, mesh.off or mesh.obj");
+}
+
+// The centre of the bounding box, rounded to integers: X - origin is then
+// exact in doubles (both are multiples of the ulp of X), so adding the
+// origin back restores the file's coordinates bit for bit.
+Eigen::Vector3d rounded_bbox_centre(const std::vector<Point_3>& points)
+{
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector3d hi = -lo;
+  for (const Point_3& p : points) {
+    const Eigen::Vector3d q(p.x(), p.y(), p.z());
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const Eigen::Vector3d c = 0.5 * (lo + hi);
+  return Eigen::Vector3d(std::round(c.x()), std::round(c.y()), std::round(c.z()));
+}
+
+} // namespace
+
+Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options)
+{
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) throw Input_error(folder, "not a scene folder (no such directory)");
+  Scene scene;
+  scene.root = folder;
+
+  // Classes first: they are cheap, and a broken classes.txt should not wait for a 5M-face mesh.
+  scene.classes = read_classes(folder / "classes.txt");
+
+  const std::filesystem::path images_txt = folder / "sparse" / "images.txt";
+  scene.views = read_colmap_text(folder / "sparse" / "cameras.txt", images_txt);
+  if (scene.views.empty()) throw Input_error(images_txt, "no image: expected at least one calibrated view");
+
+  scene.mesh_path = first_existing_mesh(folder);
+  Mesh_read_report report;
+  internal::Triangle_soup soup;
+  internal::read_triangle_soup(scene.mesh_path, soup, report);
+  scene.origin = rounded_bbox_centre(soup.points);
+  const Vector_3 shift(scene.origin.x(), scene.origin.y(), scene.origin.z());
+  for (Point_3& p : soup.points) p = p - shift;
+  scene.mesh = internal::triangle_soup_to_mesh(scene.mesh_path, soup, report);
+
+  for (View& view : scene.views) {
+    view.pose = view.pose.recentred(scene.origin);
+    const std::filesystem::path npy = folder / "likelihoods" / (view.stem + ".npy");
+    const std::filesystem::path png = folder / "likelihoods" / (view.stem + ".png");
+    if (std::filesystem::is_regular_file(npy, ec)) view.likelihood_path = npy;
+    else if (std::filesystem::is_regular_file(png, ec)) view.likelihood_path = png;
+    else if (options.require_likelihoods)
+      throw Input_error(npy, "missing (and no " + png.filename().string() + "): likelihoods of image " +
+                               std::to_string(view.image_id) + " '" + view.name + "' of sparse/images.txt");
+    if (options.read_ground_truth) {
+      const std::filesystem::path gt = folder / "gt" / (view.stem + ".png");
+      if (std::filesystem::is_regular_file(gt, ec)) view.gt_path = gt;
+    }
+  }
+
+  if (options.read_ground_truth) {
+    const std::filesystem::path gt_faces = folder / "gt_faces.txt";
+    if (std::filesystem::is_regular_file(gt_faces, ec))
+      scene.gt_faces = read_face_labels(gt_faces, scene.mesh.number_of_faces(), scene.num_classes());
+  }
+  return scene;
+}
+
+} // namespace sml
