@@ -9,6 +9,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry> // cross(), used by the inline-free helpers of mesh.cpp
 
 #include <array>
 #include <cstdint>

@@ -79,6 +79,7 @@ private:
 
   const Mesh& m_mesh;
   Triangle_arrays m_triangles;
+  double m_near_plane; ///< camera-space z below which geometry is clipped
   mutable std::unique_ptr<Aabb_tree_holder> m_tree;
   mutable std::once_flag m_tree_once;
 };
