@@ -84,6 +84,31 @@ TEST(SphericalAngles, RangesAndBranchCut)
   EXPECT_TRUE(sml::has_normal_direction(Vector3d(0, 0, 1e-30)));
 }
 
+// The bins agree with floor((az + pi) / (2 pi) * A) and floor(inc / pi * I).
+TEST(LocalNormalPrior, BinsFollowTheSphericalAngles)
+{
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> g;
+  for (int A : {1, 2, 3, 7, 16, 360}) {
+    for (int I : {1, 3, 8, 90}) {
+      sml::Local_normal_histograms h;
+      h.azimuth_bins = A;
+      h.inclination_bins = I;
+      for (int i = 0; i < 2000; ++i) {
+        const Vector3d n = 3.0 * Vector3d(g(rng), g(rng), g(rng));
+        const double a = (sml::azimuth(n) + M_PI) / (2 * M_PI) * A, b = sml::inclination(n) / M_PI * I;
+        if (std::abs(a - std::round(a)) < 1e-9 || std::abs(b - std::round(b)) < 1e-9) continue; // on a boundary
+        ASSERT_EQ(h.azimuth_bin(n), std::min(A - 1, int(a))) << A << " " << n.transpose();
+        ASSERT_EQ(h.inclination_bin(n), std::min(I - 1, int(b))) << I << " " << n.transpose();
+      }
+      EXPECT_EQ(h.inclination_bin(Vector3d::UnitZ()), 0);
+      EXPECT_EQ(h.inclination_bin(-Vector3d::UnitZ()), I - 1);
+      EXPECT_EQ(h.azimuth_bin(Vector3d::UnitZ()), std::min(A - 1, A / 2)); // azimuth 0
+      EXPECT_EQ(h.azimuth_bin(Vector3d(1, -1e-12, 0)), A / 2 - (A % 2 == 0 ? 1 : 0));
+    }
+  }
+}
+
 TEST(LocalNormalPrior, OrientationSelectsTheClass)
 {
   Faces faces;

@@ -13,7 +13,9 @@
 ///
 /// Angles are spherical coordinates with respect to the lattice axes (see
 /// prior_common.h); bins are uniform in angle: azimuth bin
-/// `floor((az + pi) / (2 pi) * A)`, inclination bin `floor(inc / pi * I)`.
+/// `floor((az + pi) / (2 pi) * A)`, inclination bin `floor(inc / pi * I)`
+/// (computed by comparisons with the bin boundaries, without trigonometry; a
+/// direction exactly on a boundary may fall on either side, consistently).
 
 #include <sml/priors/prior_common.h>
 
@@ -76,7 +78,7 @@ struct Local_prior_stats
   double cell_size = 0.0;                 ///< the edge length used
   std::array<std::int64_t, 3> grid_dims{{0, 0, 0}}; ///< cells along x, y, z
   std::size_t non_empty_cells = 0;        ///< cells holding at least one centroid
-  std::size_t counted_faces = 0;          ///< labelled faces with a normal (the statistics)
+  std::size_t counted_faces = 0;          ///< labelled faces with a normal (those counted)
   std::size_t histogram_bytes = 0;        ///< memory of the counts
   double histogram_seconds = 0.0;         ///< wall time of the lattice and the counts
   double cost_seconds = 0.0;              ///< wall time of the cost table
@@ -85,7 +87,10 @@ struct Local_prior_stats
 /// The histograms of the lattice, stored for the non-empty cells only: cell
 /// `c` (0 <= c < num_cells(), in increasing order of key) has a block of
 /// `num_classes x (azimuth_bins + inclination_bins)` counts, the azimuth bins
-/// of a class first. Counts are integers (weights are fixed-point, see
+/// of a class first: 8 L (A + I) bytes per non-empty cell (768 with the
+/// defaults and 4 classes), so memory follows the surface, not the lattice;
+/// lattices finer than about one cell per few faces cost that per face.
+/// Counts are integers (weights are fixed-point, see
 /// `build_local_normal_histograms`), so they do not depend on the order of
 /// summation or on the number of threads.
 struct Local_normal_histograms
