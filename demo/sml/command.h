@@ -6,6 +6,8 @@
 // app and returns the function that runs it; main() maps exceptions to the
 // documented exit codes (sml/error.h).
 
+#include <sml/error.h>
+
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
