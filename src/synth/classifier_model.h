@@ -22,7 +22,7 @@ namespace internal {
 /// terms are multiplied by the difficulty; the evidence is not).
 struct Classifier_model
 {
-  double evidence = 2.0;             ///< added to the logit of the true class
+  double evidence = 2.3;             ///< added to the logit of the true class
   double temperature = 1.0;          ///< softmax(logits / temperature)
   // (a) independent per pixel, per class
   double pixel_sigma = 1.5;

@@ -87,20 +87,22 @@ Scene_layout make_street(const Synth_options& options, std::uint64_t key)
   Scene_layout layout;
   Draws draw(hash_key(key, 1));
   const Height_field h = make_ground_height(hash_key(key, 2), 0.12);
-  add_ground(layout, h, -34.0, 34.0, -19.0, 19.0);
+  // The ground reaches just under the buildings: a reconstructed mesh has
+  // little of what no camera sees.
+  add_ground(layout, h, -33.0, 26.0, -9.5, 9.5);
 
   // Two rows of buildings along the street (facades facing +-y, side walls
   // +-x in the gaps) and one across its end (facing -x).
   for (int side : {1, -1}) {
     double x = -31.0 + draw(0.0, 2.0);
     while (x < 21.0) {
-      const double w = draw(7.0, 13.0), depth = draw(6.0, 9.0), height = draw(7.0, 16.0);
+      const double w = draw(7.0, 13.0), depth = draw(3.0, 5.0), height = draw(6.0, 13.0);
       add_box(layout.patches, {x + w / 2, side * (8.0 + depth / 2)}, 0.0, w / 2, depth / 2, underground, height, wall,
               other);
       x += w + draw(1.5, 3.5);
     }
   }
-  add_box(layout.patches, {28.0, 0.0}, 0.0, 3.0, 7.0, underground, draw(8.0, 14.0), wall, other);
+  add_box(layout.patches, {26.5, 0.0}, 0.0, 1.5, 8.0, underground, draw(8.0, 14.0), wall, other);
 
   // Parked cars on both sides, one in the lane.
   for (int side : {1, -1})
@@ -135,8 +137,10 @@ Scene_layout make_street(const Synth_options& options, std::uint64_t key)
       layout.cameras.push_back(look_at({x, y - side * 3.0, draw(7.0, 11.0)},
                                        {x + draw(-4.0, 4.0), side * draw(4.0, 8.0), draw(0.0, 2.0)}, true));
     } else {
+      // Diagonally down the street: ground, cars, trees and facades in one view.
+      const double along = (i % 3 == 0 ? -1.0 : 1.0) * draw(7.0, 16.0);
       layout.cameras.push_back(look_at({x, y, draw(1.5, 1.9)},
-                                       {x + draw(-9.0, 9.0), side * 8.0, draw(1.5, 5.0)}, false));
+                                       {x + along, side * draw(5.0, 8.0), draw(0.5, 2.5)}, false));
     }
   }
   return layout;
