@@ -106,6 +106,16 @@ Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& sou
     throw Input_error(path, "could not build a mesh of " + std::to_string(soup.triangles.size()) +
                               " triangles (" + std::to_string(mesh.number_of_faces()) +
                               " faces added) even after orient_polygon_soup");
+  // add_face leaves halfedge(f) on an arbitrary edge of the face; point it at
+  // the edge that ends in the triangle's first vertex, so that
+  // vertices_around_face(halfedge(f)) lists (v0, v1, v2) as in the file.
+  // (Vertex i of the mesh is point i of the soup: the converter adds them in order.)
+  for (face_descriptor f : mesh.faces()) {
+    const vertex_descriptor first(static_cast<Mesh::size_type>(soup.triangles[f.idx()][0]));
+    halfedge_descriptor h = mesh.halfedge(f);
+    for (int k = 0; k < 3 && mesh.target(h) != first; ++k) h = mesh.next(h);
+    mesh.set_halfedge(f, h);
+  }
   return mesh;
 }
 

@@ -86,9 +86,10 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
       if (mesh.next(mesh.next(mesh.next(h0))) != h0)
         throw std::invalid_argument("write PLY: face " + std::to_string(f.idx()) + " is not a triangle");
       sink.put(std::uint8_t(3));
-      sink.put(std::int32_t(mesh.source(h0).idx()));
+      // The order of vertices_around_face(halfedge(f)), as make_triangle_arrays.
       sink.put(std::int32_t(mesh.target(h0).idx()));
       sink.put(std::int32_t(mesh.target(mesh.next(h0)).idx()));
+      sink.put(std::int32_t(mesh.source(h0).idx()));
       if (labels) {
         const int l = (*labels)[f.idx()];
         const std::uint8_t* rgb = l >= 0 ? (*classes)[l].rgb.data() : grey;

@@ -1,0 +1,251 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// read_mesh (PLY ASCII/binary, OFF, OBJ), write_mesh_ply, write_labeled_ply and read_labels_file.
+#include <sml/io/scene_io.h>
+
+#include "io/io_test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+using namespace sml;
+using sml_test::expect_input_error;
+using sml_test::Scratch_dir;
+using sml_test::write_text;
+
+namespace {
+
+std::vector<std::array<Eigen::Vector3d, 3>> face_points(const Mesh& mesh)
+{
+  const Triangle_arrays t = make_triangle_arrays(mesh);
+  std::vector<std::array<Eigen::Vector3d, 3>> out;
+  for (const auto& tri : t.triangles) out.push_back({t.points[tri[0]], t.points[tri[1]], t.points[tri[2]]});
+  return out;
+}
+
+// A binary little-endian PLY with float coordinates and a given face list, written by hand.
+void write_binary_ply(const std::filesystem::path& path, const std::vector<std::array<float, 3>>& points,
+                      const std::vector<std::vector<int>>& faces)
+{
+  std::ofstream out(path, std::ios::binary);
+  out << "ply\nformat binary_little_endian 1.0\nelement vertex " << points.size()
+      << "\nproperty float x\nproperty float y\nproperty float z\nelement face " << faces.size()
+      << "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const auto& p : points) out.write(reinterpret_cast<const char*>(p.data()), 12);
+  for (const auto& f : faces) {
+    const unsigned char n = static_cast<unsigned char>(f.size());
+    out.write(reinterpret_cast<const char*>(&n), 1);
+    out.write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(4 * f.size()));
+  }
+}
+
+} // namespace
+
+TEST(ReadMesh, ObjQuadIsFanTriangulatedInPlace)
+{
+  Scratch_dir dir;
+  // A triangle, a quad, a pentagon, a triangle (with OBJ's v/vt syntax and a
+  // negative index), forming a consistently oriented manifold.
+  write_text(dir / "m.obj", "# test\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\nv 3 0 0\nv 3 1 0\n"
+                            "v 4 0.5 0\nvt 0 0\n"
+                            "f 1 2 4\n"
+                            "f 2/1 5/1 6/1 3/1\n"
+                            "f 5 7 9 8 6\n"
+                            "f 4 2 -7\n");
+  Mesh_read_report report;
+  const Mesh mesh = read_mesh(dir / "m.obj", &report);
+  EXPECT_FALSE(report.repaired);
+  EXPECT_EQ(report.num_polygons, 4u);
+  EXPECT_EQ(report.num_triangles, 1u + 2u + 3u + 1u);
+  ASSERT_EQ(mesh.number_of_faces(), 7u);
+  const auto f = face_points(mesh);
+  using V = Eigen::Vector3d;
+  using T = std::array<V, 3>;
+  EXPECT_EQ(f[0], (T{V(0, 0, 0), V(1, 0, 0), V(0, 1, 0)}));
+  // Quad 2 5 6 3 -> (2 5 6) (2 6 3), faces 1 and 2.
+  EXPECT_EQ(f[1], (T{V(1, 0, 0), V(2, 0, 0), V(2, 1, 0)}));
+  EXPECT_EQ(f[2], (T{V(1, 0, 0), V(2, 1, 0), V(1, 1, 0)}));
+  // Pentagon 5 7 9 8 6 -> (5 7 9) (5 9 8) (5 8 6), faces 3..5.
+  EXPECT_EQ(f[3], (T{V(2, 0, 0), V(3, 0, 0), V(4, 0.5, 0)}));
+  EXPECT_EQ(f[4], (T{V(2, 0, 0), V(4, 0.5, 0), V(3, 1, 0)}));
+  EXPECT_EQ(f[5], (T{V(2, 0, 0), V(3, 1, 0), V(2, 1, 0)}));
+  // f 4 2 -7: -7 is vertex 3 (9 vertices before it).
+  EXPECT_EQ(f[6], (T{V(0, 1, 0), V(1, 0, 0), V(1, 1, 0)}));
+}
+
+TEST(ReadMesh, OffAndAsciiPlyGiveTheSameMesh)
+{
+  Scratch_dir dir;
+  write_text(dir / "m.off", "OFF\n# comment\n5 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1\n4 0 1 2 3\n3 1 0 4\n");
+  write_text(dir / "m.ply", "ply\nformat ascii 1.0\nelement vertex 5\nproperty double x\nproperty double y\n"
+                            "property double z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
+                            "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0.5 0.5 1\n4 0 1 2 3\n3 1 0 4\n");
+  const auto a = face_points(read_mesh(dir / "m.off"));
+  const auto b = face_points(read_mesh(dir / "m.ply"));
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a[1][2], Eigen::Vector3d(0, 1, 0));
+  EXPECT_EQ(a[2][0], Eigen::Vector3d(1, 0, 0));
+  EXPECT_EQ(a[2][2], Eigen::Vector3d(0.5, 0.5, 1));
+}
+
+TEST(ReadMesh, BinaryPlyWithOrderKept)
+{
+  Scratch_dir dir;
+  write_binary_ply(dir / "m.ply", {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {2, 0, 0}, {2, 1, 0}},
+                   {{0, 1, 2}, {2, 3, 0}, {1, 5, 6, 2}});
+  Mesh_read_report report;
+  const auto f = face_points(read_mesh(dir / "m.ply", &report));
+  EXPECT_FALSE(report.repaired);
+  using V = Eigen::Vector3d;
+  using T = std::array<V, 3>;
+  ASSERT_EQ(f.size(), 4u);
+  EXPECT_EQ(f[0], (T{V(0, 0, 0), V(1, 0, 0), V(1, 1, 0)}));
+  EXPECT_EQ(f[1], (T{V(1, 1, 0), V(0, 1, 0), V(0, 0, 0)}));
+  EXPECT_EQ(f[2], (T{V(1, 0, 0), V(2, 0, 0), V(2, 1, 0)}));
+  EXPECT_EQ(f[3], (T{V(1, 0, 0), V(2, 1, 0), V(1, 1, 0)}));
+}
+
+TEST(ReadMesh, NonManifoldSoupIsRepairedKeepingFaceOrder)
+{
+  Scratch_dir dir;
+  // Three triangles on edge (0, 1) (a non-manifold edge), then one with the
+  // opposite orientation of its neighbour.
+  write_binary_ply(dir / "m.ply", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {1, 1, 1}},
+                   {{0, 1, 2}, {1, 0, 3}, {0, 1, 4}, {1, 2, 5}});
+  Mesh_read_report report;
+  const Mesh mesh = read_mesh(dir / "m.ply", &report);
+  EXPECT_TRUE(report.repaired);
+  EXPECT_TRUE(mesh.is_valid(false));
+  ASSERT_EQ(mesh.number_of_faces(), 4u);
+  const auto f = face_points(mesh);
+  // Face i still has the vertices of triangle i (possibly in reversed order).
+  const std::vector<std::array<Eigen::Vector3d, 3>> expected = {
+    {{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {{{1, 0, 0}, {0, 0, 0}, {0, -1, 0}}},
+    {{{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}}, {{{1, 0, 0}, {0, 1, 0}, {1, 1, 1}}}};
+  for (std::size_t i = 0; i < 4; ++i)
+    for (const Eigen::Vector3d& p : expected[i])
+      EXPECT_TRUE(p == f[i][0] || p == f[i][1] || p == f[i][2]) << "face " << i;
+  EXPECT_GT(report.duplicated_vertices + report.reversed_faces, 0u);
+}
+
+TEST(ReadMesh, BadInputIsReportedWithTheFile)
+{
+  Scratch_dir dir;
+  write_binary_ply(dir / "nan.ply", {{0, 0, 0}, {1, NAN, 0}, {1, 1, 0}}, {{0, 1, 2}});
+  expect_input_error([&] { read_mesh(dir / "nan.ply"); }, {"nan.ply", "vertex 1", "not a finite number"});
+  write_binary_ply(dir / "inf.ply", {{0, 0, 0}, {1, 0, 0}, {1, INFINITY, 0}}, {{0, 1, 2}});
+  expect_input_error([&] { read_mesh(dir / "inf.ply"); }, {"inf.ply", "vertex 2"});
+  write_binary_ply(dir / "range.ply", {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 1, 2}, {0, 2, 3}});
+  expect_input_error([&] { read_mesh(dir / "range.ply"); }, {"range.ply", "face 1", "vertex index 3 out of range"});
+  write_text(dir / "range.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 4\n");
+  expect_input_error([&] { read_mesh(dir / "range.obj"); }, {"range.obj", "face 0", "out of range"});
+  write_binary_ply(dir / "degenerate.ply", {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 1, 2}, {0, 2, 2}});
+  expect_input_error([&] { read_mesh(dir / "degenerate.ply"); }, {"degenerate.ply", "face 1", "repeated vertex index 2"});
+  write_text(dir / "two.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n2 0 1\n");
+  expect_input_error([&] { read_mesh(dir / "two.off"); }, {"two.off", "face 0", "expected at least 3"});
+  write_text(dir / "garbage.off", "OFF\n3 1 0\n0 0 zero\n1 0 0\n1 1 0\n3 0 1 2\n");
+  expect_input_error([&] { read_mesh(dir / "garbage.off"); }, {"garbage.off", "cannot be read"});
+  write_text(dir / "m.stl", "solid\n");
+  expect_input_error([&] { read_mesh(dir / "m.stl"); }, {"m.stl", "unknown mesh format"});
+  expect_input_error([&] { read_mesh(dir / "none.ply"); }, {"none.ply", "missing"});
+}
+
+TEST(WriteMesh, LabeledPlyRoundTrip)
+{
+  Scratch_dir dir;
+  const Mesh mesh = read_mesh(sml_test::tiny_scene() / "mesh.ply");
+  const std::vector<Class_info> classes = read_classes(sml_test::tiny_scene() / "classes.txt");
+  const std::vector<int> labels = {1, -1, 0, 1};
+  const Eigen::Vector3d origin(1000, -2000, 0.5);
+  write_labeled_ply(dir / "labeled.ply", mesh, origin, labels, classes);
+  EXPECT_EQ(read_labels_file(dir / "labeled.ply", 4), labels);
+  EXPECT_EQ(read_labels_file(dir / "labeled.ply", 0), labels);
+  expect_input_error([&] { read_labels_file(dir / "labeled.ply", 5); }, {"labeled.ply", "expected 5 labels", "found 4"});
+
+  const std::string bytes = sml_test::read_text(dir / "labeled.ply");
+  EXPECT_NE(bytes.find("format binary_little_endian 1.0\n"), std::string::npos);
+  EXPECT_NE(bytes.find("comment label 0 ground\ncomment label 1 wall\n"), std::string::npos);
+  EXPECT_NE(bytes.find("property list uchar int vertex_indices\nproperty int label\nproperty uchar red\n"
+                       "property uchar green\nproperty uchar blue\nend_header\n"),
+            std::string::npos);
+  // The mesh reads back with the origin added and the face order kept.
+  const auto a = face_points(mesh), b = face_points(read_mesh(dir / "labeled.ply"));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(b[i][k], a[i][k] + origin);
+  // Colours of the last face (label 1, wall 70 70 70) and of the void face (grey).
+  const std::size_t body = bytes.find("end_header\n") + 11;
+  const std::size_t face_size = 1 + 12 + 4 + 3;
+  const std::size_t faces = body + 6 * 24;
+  ASSERT_EQ(bytes.size(), faces + 4 * face_size);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[faces + 3 * face_size + 17]), 70);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[faces + 1 * face_size + 17]), 128);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[faces + 0 * face_size + 17]), 70);
+  EXPECT_EQ(static_cast<unsigned char>(bytes[faces + 2 * face_size + 18]), 64);
+}
+
+TEST(WriteMesh, LabelsFromAsciiPlyAndText)
+{
+  Scratch_dir dir;
+  write_text(dir / "l.ply", "ply\nformat ascii 1.0\ncomment label 0 a\nelement vertex 3\nproperty float x\n"
+                            "property float y\nproperty float z\nelement face 2\n"
+                            "property list uchar int vertex_indices\nproperty int label\nend_header\n"
+                            "0 0 0\n1 0 0\n0 1 0\n3 0 1 2 4\n3 0 2 1 -1\n");
+  EXPECT_EQ(read_labels_file(dir / "l.ply", 2), (std::vector<int>{4, -1}));
+  write_text(dir / "nolabel.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nelement face 0\n"
+                                  "property list uchar int vertex_indices\nend_header\n");
+  expect_input_error([&] { read_labels_file(dir / "nolabel.ply", 0); }, {"nolabel.ply", "no 'label' property"});
+  write_face_labels(dir / "labels.txt", {3, -1, 0, 7});
+  EXPECT_EQ(sml_test::read_text(dir / "labels.txt"), "3\n-1\n0\n7\n");
+  EXPECT_EQ(read_labels_file(dir / "labels.txt", 4), (std::vector<int>{3, -1, 0, 7}));
+  write_text(dir / "bad.txt", "1\n2\n-3\n");
+  expect_input_error([&] { read_labels_file(dir / "bad.txt", 3); }, {"bad.txt:3:", "out of range"});
+  write_text(dir / "bad.txt", "1\n2 3\n");
+  expect_input_error([&] { read_face_labels(dir / "bad.txt", 3); }, {"bad.txt:2:", "expected one integer"});
+}
+
+TEST(WriteMesh, MeshPlyRoundTripIsExact)
+{
+  Scratch_dir dir;
+  const Mesh mesh = read_mesh(sml_test::tiny_scene() / "mesh.ply");
+  write_mesh_ply(dir / "m.ply", mesh, Eigen::Vector3d(0.1, 0.2, 0.3));
+  const auto a = face_points(mesh), b = face_points(read_mesh(dir / "m.ply"));
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(b[i][k], a[i][k] + Eigen::Vector3d(0.1, 0.2, 0.3));
+}
+
+// A 1M-face binary PLY, read back with every face checked. Disabled by
+// default (it writes ~30 MB and takes a few seconds); run with
+// test_io --gtest_also_run_disabled_tests --gtest_filter='*Million*'.
+TEST(ReadMesh, DISABLED_MillionFaceBinaryPly)
+{
+  Scratch_dir dir;
+  const int n = 709; // (n-1)^2 * 2 = 1,002,528 faces of a grid
+  Mesh grid;
+  std::vector<vertex_descriptor> v;
+  v.reserve(std::size_t(n) * n);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) v.push_back(grid.add_vertex(Point_3(x, y, std::sin(0.1 * x) * std::cos(0.1 * y))));
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const auto a = v[y * n + x], b = v[y * n + x + 1], c = v[(y + 1) * n + x + 1], d = v[(y + 1) * n + x];
+      grid.add_face(a, b, c);
+      grid.add_face(a, c, d);
+    }
+  ASSERT_GE(grid.number_of_faces(), 1000000u);
+  write_mesh_ply(dir / "grid.ply", grid, Eigen::Vector3d(500000, 5000000, 0));
+  const auto start = std::chrono::steady_clock::now();
+  const Mesh mesh = read_mesh(dir / "grid.ply");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::cout << "read_mesh: " << mesh.number_of_faces() << " faces in " << seconds << " s\n";
+  const Triangle_arrays a = make_triangle_arrays(grid), b = make_triangle_arrays(mesh);
+  ASSERT_EQ(a.num_faces(), b.num_faces());
+  for (std::size_t f = 0; f < a.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      ASSERT_EQ(b.points[b.triangles[f][k]], a.points[a.triangles[f][k]] + Eigen::Vector3d(500000, 5000000, 0));
+}
