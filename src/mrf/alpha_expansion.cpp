@@ -67,19 +67,20 @@ public:
     m_row[n + 1] = m_row[n] + n;
     m_row[n + 2] = m_row[n + 1] + n;
 
-    m_head.resize(num_arcs);
-    m_weight.assign(num_arcs, 0.0);
-    std::vector<std::uint32_t> reverse(num_arcs);
+    // Heads and reverses are needed only until the CSR graph and its reverse
+    // map exist; afterwards the graph's own targets are used.
+    std::vector<std::uint32_t> head(num_arcs), reverse(num_arcs);
+    m_edge.assign(num_arcs, 0);
     const std::uint32_t source_row = m_row[n], sink_row = m_row[n + 1];
     for (std::uint32_t v = 0; v < n; ++v) {
       const std::uint32_t r = m_row[v];
-      m_head[r] = m_sink;
+      head[r] = m_sink;
       reverse[r] = sink_row + v;
-      m_head[r + 1] = m_source;
+      head[r + 1] = m_source;
       reverse[r + 1] = source_row + v;
-      m_head[sink_row + v] = v;
+      head[sink_row + v] = v;
       reverse[sink_row + v] = r;
-      m_head[source_row + v] = v;
+      head[source_row + v] = v;
       reverse[source_row + v] = r + 1;
       degree[v] = r + 2; // from here on: the next free slot of row v
     }
@@ -87,9 +88,9 @@ public:
       const std::uint32_t u = problem.edges[k][0], v = problem.edges[k][1];
       if (u == v) continue;
       const std::uint32_t a = degree[u]++, b = degree[v]++;
-      m_head[a] = v;
-      m_head[b] = u;
-      m_weight[a] = m_weight[b] = problem.weights[k];
+      head[a] = v;
+      head[b] = u;
+      m_edge[a] = m_edge[b] = static_cast<std::uint32_t>(k);
       reverse[a] = b;
       reverse[b] = a;
     }
@@ -97,13 +98,13 @@ public:
     {
       std::vector<std::pair<std::uint32_t, std::uint32_t>> arcs(num_arcs);
       for (std::uint32_t v = 0; v < n + 2; ++v)
-        for (std::uint32_t a = m_row[v]; a < m_row[v + 1]; ++a) arcs[a] = {v, m_head[a]};
+        for (std::uint32_t a = m_row[v]; a < m_row[v + 1]; ++a) arcs[a] = {v, head[a]};
       m_graph = Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), Graph::vertices_size_type(n + 2));
     }
     // Arc a of the CSR graph is arc a of the rows above: the reverse of a is
     // the arc reverse[a], whose tail is the head of a.
     m_reverse.resize(num_arcs);
-    for (std::size_t a = 0; a < num_arcs; ++a) m_reverse[a] = Arc(m_head[a], reverse[a]);
+    for (std::size_t a = 0; a < num_arcs; ++a) m_reverse[a] = Arc(head[a], reverse[a]);
     m_residual.assign(num_arcs, Capacity(0));
     m_predecessor.resize(std::size_t(n) + 2);
     m_color.resize(std::size_t(n) + 2);
@@ -141,14 +142,15 @@ public:
       const int lv = labels[v];
       delta += m_problem.unary_cost(v, alpha) - m_problem.unary_cost(v, lv);
       for (std::uint32_t a = m_row[v] + 2; a < m_row[v + 1]; ++a) {
-        const std::uint32_t u = m_head[a];
+        const std::uint32_t u = head(v, a);
         const int lu = labels[u];
+        const double w = m_problem.weights[m_edge[a]];
         const bool u_moves = lu != alpha && m_color[u] == Color_traits::white();
         if (u_moves) {
           if (u < v) continue; // the pair was counted from u
-          if (lu != lv) delta -= m_weight[a];
+          if (lu != lv) delta -= w;
         } else {
-          delta += m_weight[a] * (double(lu != alpha) - double(lu != lv));
+          delta += w * (double(lu != alpha) - double(lu != lv));
         }
       }
     }
@@ -186,8 +188,8 @@ private:
         double keep = m_problem.unary_cost(v, lv);
         const double take = m_problem.unary_cost(v, alpha);
         for (std::uint32_t a = r + 2; a < r_end; ++a) {
-          const int lu = labels[m_head[a]];
-          const double w = m_weight[a];
+          const int lu = labels[head(v, a)];
+          const double w = m_problem.weights[m_edge[a]];
           if (lu == alpha) {
             keep += w;
             m_residual[a] = Capacity(0);
@@ -209,13 +211,14 @@ private:
     });
   }
 
+  std::uint32_t head(std::uint32_t v, std::uint32_t a) const { return boost::target(Arc(v, a), m_graph); }
+
   const Potts_problem& m_problem;
   std::uint32_t m_num_nodes;
   std::uint32_t m_source;
   std::uint32_t m_sink;
   std::vector<std::uint32_t> m_row;  // row offsets, N + 3
-  std::vector<std::uint32_t> m_head; // head of every arc
-  std::vector<double> m_weight;      // Potts weight of every node-node arc, 0 for terminal arcs
+  std::vector<std::uint32_t> m_edge; // Potts edge of every node-node arc (unused for terminal arcs)
   Graph m_graph;
   std::vector<Capacity> m_residual;  // capacities, then residual capacities
   std::vector<Arc> m_reverse;
