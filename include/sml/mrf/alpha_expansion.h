@@ -36,7 +36,10 @@ struct Alpha_expansion_options
   /// Stop after a sweep that lowers the energy by less than
   /// `relative_tolerance * |E|` (0: stop only when a sweep changes nothing).
   double relative_tolerance = 1e-6;
-  /// Capacity type of the flow graph (see doc/performance.md for the measurement).
+  /// Capacity type of the flow graph. Double by default: on the 1M-facet
+  /// benchmark (test/bench) float and double took the same time (1.36 s vs
+  /// 1.35 s CPU) and reached the same energy, and double keeps the unary
+  /// differences exact; float saves 4 bytes per arc.
   Capacity_precision capacity_precision = Capacity_precision::double_precision;
 };
 
