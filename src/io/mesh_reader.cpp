@@ -4,6 +4,8 @@
 #include <sml/error.h>
 #include <sml/io/scene_io.h>
 
+#include <sml/io/internal/triangle_soup_check.h>
+
 #include "io/mesh_soup.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
@@ -95,7 +97,8 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
 Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
 {
   Mesh mesh;
-  if (!PMP::is_polygon_soup_a_polygon_mesh(soup.triangles)) {
+  // The same test as PMP::is_polygon_soup_a_polygon_mesh, 30x faster (see triangle_soup_check.cpp).
+  if (!is_triangle_soup_a_polygon_mesh(soup.triangles, soup.points.size())) {
     // orient_polygon_soup reverses polygons and duplicates points in place; it
     // neither removes nor reorders polygons, so face i stays triangle i.
     report.repaired = true;
