@@ -167,7 +167,10 @@ struct Evaluation_options
 /// \returns the metrics and the per-view counts
 /// \throws Input_error for a gt image that is missing, unreadable, of a size
 ///         that is not a uniform scaling of its camera's, or with values that are
-///         neither a class index nor 255; for a bad label or gt_faces value.
+///         neither a class index nor 255; for a bad gt_faces value; for a bad
+///         label (wrong count, value outside [-1, C)) when `options.labels_path`
+///         is set.
+/// \throws std::invalid_argument for a bad label when `options.labels_path` is empty.
 /// \throws Output_error when an output cannot be written.
 Evaluation evaluate_labels(const Scene& scene, const Visibility_context& visibility,
                            const std::vector<int>& labels, const Evaluation_options& options = Evaluation_options());
