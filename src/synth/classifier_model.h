@@ -22,7 +22,7 @@ namespace internal {
 /// terms are multiplied by the difficulty; the evidence is not).
 struct Classifier_model
 {
-  double evidence = 2.3;             ///< added to the logit of the true class
+  double evidence = 2.5;             ///< added to the logit of the true class
   double temperature = 1.0;          ///< softmax(logits / temperature)
   // (a) independent per pixel, per class
   double pixel_sigma = 1.5;
@@ -30,9 +30,9 @@ struct Classifier_model
   double blob_sigma = 0.8;
   double blob_wavelength = 0.25;     ///< of the first octave, as a fraction of the image width
   // (d) shared by all views: a smooth 3D field per class, and independent per-facet noise
-  double field_sigma = 0.9;
+  double field_sigma = 0.7;
   double field_wavelength = 4.0;     ///< metres
-  double facet_sigma = 0.7;
+  double facet_sigma = 1.2;
   // (c) class-specific confusions, each modulated by a smooth 3D mask in [0, 1]
   double other_vertical_as_wall = 2.0;  ///< vertical faces of "other" (fountain, car doors) read as wall
   double shaded_ground_as_vegetation = 2.2; ///< ground under tree crowns read as vegetation
