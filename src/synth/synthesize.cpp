@@ -202,7 +202,7 @@ void Argmax_face_accumulator::add(const Synthetic_view& view)
   const Likelihood_image& lk = view.likelihood;
   if (lk.num_classes() != C || lk.width() != vis.width || lk.height() != vis.height)
     throw std::invalid_argument("Argmax_face_accumulator: likelihood and visibility do not match");
-  auto flush = [this](std::int32_t face, const std::uint32_t* sums) {
+  auto flush = [this](std::int32_t face, const std::uint64_t* sums) {
     const std::size_t f = std::size_t(face);
     for (int c = 0; c < C; ++c) m_sums[f * C + c].fetch_add(sums[c], std::memory_order_relaxed);
     m_seen[f].store(1, std::memory_order_relaxed);
@@ -210,7 +210,7 @@ void Argmax_face_accumulator::add(const Synthetic_view& view)
   tbb::parallel_for(0, vis.height, [&](int y) {
     // Runs of one face along a row are summed locally: one atomic add per run, not per pixel.
     std::int32_t run_face = -1;
-    std::uint32_t run[C] = {0, 0, 0, 0};
+    std::uint64_t run[C] = {0, 0, 0, 0};
     for (int x = 0; x < vis.width; ++x) {
       const std::int32_t f = vis.at(x, y);
       if (f != run_face) {
@@ -219,13 +219,13 @@ void Argmax_face_accumulator::add(const Synthetic_view& view)
         for (int c = 0; c < C; ++c) run[c] = 0;
       }
       if (f >= 0)
-        for (int c = 0; c < C; ++c) run[c] += std::uint32_t(std::lround(lk.score(x, y, c) * 255.0f));
+        for (int c = 0; c < C; ++c) run[c] += std::uint64_t(std::lround(lk.score(x, y, c) * 255.0f));
     }
     if (run_face >= 0) flush(run_face, run);
   });
   for (const Subpixel_face& s : vis.subpixel_faces) {
-    std::uint32_t sums[C];
-    for (int c = 0; c < C; ++c) sums[c] = std::uint32_t(std::lround(s.area * lk.score(s.x, s.y, c) * 255.0f));
+    std::uint64_t sums[C];
+    for (int c = 0; c < C; ++c) sums[c] = std::uint64_t(std::lround(s.area * lk.score(s.x, s.y, c) * 255.0f));
     flush(std::int32_t(s.face), sums);
   }
 }

@@ -119,7 +119,7 @@ Synthetic_view synthesize_view(const Synthetic_scene& scene, const Visibility_co
 /// The argmax labeling of a synthetic scene, accumulated view by view: each
 /// face takes the class of largest likelihood summed over its pixels (and its
 /// sub-pixel records, weighted by their area) in all views. The sums are fixed
-/// point (1/255, the resolution of uint8 files) in atomic integers, so views
+/// point (1/255, the resolution of uint8 files) in 64-bit atomic integers, so views
 /// may be added concurrently and in any order with the same result.
 class Argmax_face_accumulator
 {
@@ -134,7 +134,7 @@ public:
 
 private:
   std::size_t m_num_faces;
-  std::vector<std::atomic<std::uint32_t>> m_sums;
+  std::vector<std::atomic<std::uint64_t>> m_sums;
   std::vector<std::atomic<std::uint8_t>> m_seen;
 };
 
