@@ -27,3 +27,6 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline)
       PROPERTIES LABELS ${stage})
   endif()
 endforeach()
+
+# Benchmarks (Release programs that print numbers; a small run of each is a CTest smoke test).
+add_subdirectory(bench)
