@@ -2,7 +2,7 @@
 #include <sml/label_faces.h>
 
 #include <sml/error.h>
-#include <sml/mrf/mesh_graph.h>
+#include <sml/mrf/mesh_potts_graph.h>
 #include <sml/priors/gravity_prior.h>
 #include <sml/priors/prior_common.h>
 #include <sml/visibility.h>
@@ -59,7 +59,7 @@ Potts_problem make_problem(const Face_geometry& g, const std::vector<float>& una
   p.num_labels = C;
   p.unary.assign(unary.begin(), unary.end());
   p.edges = g.adjacency;
-  p.weights = mesh_pairwise_weights(g.adjacency, g.normals, mu2, mu3);
+  p.weights = potts_edge_weights(g.adjacency, g.normals, mu2, mu3);
   return p;
 }
 
@@ -144,7 +144,7 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
     report.data_energy += data_costs[f * C + labels[f]];
     if (!prior.empty()) report.prior_energy += prior[f * C + labels[f]];
   }
-  const std::vector<double> disc = mesh_pairwise_weights(g.adjacency, g.normals, 1.0, 0.0);
+  const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
   for (std::size_t e = 0; e < g.adjacency.size(); ++e)
     if (labels[g.adjacency[e][0]] != labels[g.adjacency[e][1]]) {
       report.smooth_energy += 1.0;
