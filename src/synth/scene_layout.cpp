@@ -238,7 +238,7 @@ Scene_layout make_courtyard(const Synth_options& options, std::uint64_t key)
     const double r = draw(2.5, 5.0);
     const Eigen::Vector3d p(r * std::cos(a), r * std::sin(a), is_drone(i) ? draw(4.0, 6.0) : draw(1.5, 1.9));
     const double b = a + draw(-0.4, 0.4);
-    const Eigen::Vector3d t(p.x() + 10.0 * std::cos(b), p.y() + 10.0 * std::sin(b), draw(1.0, 4.0));
+    const Eigen::Vector3d t(p.x() + 10.0 * std::cos(b), p.y() + 10.0 * std::sin(b), draw(0.0, 3.0));
     layout.cameras.push_back(look_at(p, t, is_drone(i)));
   }
   return layout;
