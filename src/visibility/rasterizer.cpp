@@ -35,8 +35,9 @@ constexpr double max_abs_pixel = double(1 << 20);
 
 std::int64_t to_fixed(double pixel)
 {
-  const double v = std::clamp(pixel, -max_abs_pixel, max_abs_pixel);
-  return std::llround(v * double(fixed_one));
+  // Rounds half away from zero, as std::llround, without its libm call.
+  const double v = std::clamp(pixel, -max_abs_pixel, max_abs_pixel) * double(fixed_one);
+  return std::int64_t(v >= 0.0 ? v + 0.5 : v - 0.5);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -80,6 +81,10 @@ public:
   void project_vertices()
   {
     m_vertices.resize(m_tris.points.size());
+    // Without distortion, Camera::project reduces to this (same operations,
+    // same bits), inlined here because it is the per-vertex cost.
+    const bool pinhole = !m_camera.has_distortion();
+    const double fx = m_camera.fx(), fy = m_camera.fy(), cx = m_camera.cx(), cy = m_camera.cy();
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m_vertices.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
                         for (std::size_t v = r.begin(); v != r.end(); ++v) {
@@ -88,7 +93,10 @@ public:
                           pv.code = m_frustum.outcode(c);
                           if (pv.code != 0) continue;
                           Eigen::Vector2d px;
-                          m_camera.project(c, px);
+                          if (pinhole)
+                            px = Eigen::Vector2d(fx * (c.x() / c.z()) + cx, fy * (c.y() / c.z()) + cy);
+                          else
+                            m_camera.project(c, px);
                           pv.x = std::int32_t(to_fixed(px.x()));
                           pv.y = std::int32_t(to_fixed(px.y()));
                           pv.inv_z = 1.0 / c.z();
@@ -230,32 +238,37 @@ private:
 
     // Edge k is the one opposite vertex k; its function is the barycentric
     // weight of vertex k times area2. Pixel centres on an edge that is not
-    // top-left are excluded through a bias of -1 (the functions are integers).
-    std::int64_t dx[3], dy[3], e_row[3], bias[3];
-    double weight[3];
+    // top-left are excluded by a bias of -1 folded into the function (they
+    // are integers), and taken back out of the interpolation by `offset`.
+    std::int64_t dx[3], dy[3], e_row[3];
+    double weight[3], offset = 0.0;
     const std::int64_t px0 = col0 * fixed_one + fixed_half, py0 = row0 * fixed_one + fixed_half;
     const double inv_area2 = 1.0 / double(area2);
     for (int k = 0; k < 3; ++k) {
       const Screen_point& a = *v[(k + 1) % 3];
       const Screen_point& b = *v[(k + 2) % 3];
       const std::int64_t ex = b.x - a.x, ey = b.y - a.y;
+      const std::int64_t bias = is_top_left(ex, ey) ? 0 : -1;
       dx[k] = -ey * fixed_one; // step of the function per column
       dy[k] = ex * fixed_one;  // per row
-      e_row[k] = -ey * (px0 - a.x) + ex * (py0 - a.y);
-      bias[k] = is_top_left(ex, ey) ? 0 : -1;
+      e_row[k] = -ey * (px0 - a.x) + ex * (py0 - a.y) + bias;
       weight[k] = v[k]->inv_z * inv_area2;
+      offset -= double(bias) * weight[k];
     }
+    // The buffer holds 1/z while rasterizing (larger is nearer, background
+    // 0): no division per pixel. Every value is computed from the exact
+    // integer edge functions, never accumulated, so a pixel gets the same bits
+    // whichever band it is rasterized in.
     const int width = m_buffer.width;
     std::int32_t* face_row = m_buffer.face.data() + row0 * width;
-    float* depth_row = m_buffer.depth.data() + row0 * width;
-    for (std::int64_t r = row0; r <= row1; ++r, face_row += width, depth_row += width) {
+    float* inv_depth_row = m_buffer.depth.data() + row0 * width;
+    for (std::int64_t r = row0; r <= row1; ++r, face_row += width, inv_depth_row += width) {
       std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
       for (std::int64_t c = col0; c <= col1; ++c, e0 += dx[0], e1 += dx[1], e2 += dx[2]) {
-        if (((e0 + bias[0]) | (e1 + bias[1]) | (e2 + bias[2])) < 0) continue;
-        const double inv_z = double(e0) * weight[0] + double(e1) * weight[1] + double(e2) * weight[2];
-        const float z = float(1.0 / inv_z);
-        if (z < depth_row[c]) {
-          depth_row[c] = z;
+        if ((e0 | e1 | e2) < 0) continue;
+        const float inv_z = float(double(e0) * weight[0] + double(e1) * weight[1] + double(e2) * weight[2] + offset);
+        if (inv_z > inv_depth_row[c]) {
+          inv_depth_row[c] = inv_z;
           face_row[c] = face;
         }
       }
@@ -286,10 +299,15 @@ void rasterize(const Triangle_arrays& tris, const Camera& camera, const Pose& po
   // Row bands are owned by one task each; every band scans the face ranges,
   // which is cheap next to rasterizing, so one band per thread is enough.
   const int num_bands = std::clamp(tbb::this_task_arena::max_concurrency(), 1, buffer.height);
+  std::fill(buffer.depth.begin(), buffer.depth.end(), 0.0f); // 1/z of the background
   tbb::parallel_for(0, num_bands, [&](int band) {
     const int begin = int(std::int64_t(buffer.height) * band / num_bands);
     const int end = int(std::int64_t(buffer.height) * (band + 1) / num_bands);
     raster.rasterize_rows(begin, end);
+    float* d = buffer.depth.data() + std::size_t(begin) * buffer.width;
+    float* const d_end = buffer.depth.data() + std::size_t(end) * buffer.width;
+    // 1 / 0 = +inf: the background needs no branch, and the loop vectorizes.
+    for (; d != d_end; ++d) *d = 1.0f / *d;
   });
 }
 

@@ -62,9 +62,9 @@ void record_subpixel_faces(const Triangle_arrays& tris, const Camera& camera, co
         if (!culled.empty() && culled[f]) continue;
         if (options.cull_back_faces && is_back_face(tris, f, eye)) continue;
         const auto& t = tris.triangles[f];
-        const Eigen::Vector3d v[3] = {pose.to_camera(tris.points[t[0]]), pose.to_camera(tris.points[t[1]]),
-                                      pose.to_camera(tris.points[t[2]])};
-        const Eigen::Vector3d c = (v[0] + v[1] + v[2]) / 3.0;
+        // Most faces tested are hidden: transform the centroid alone first.
+        const Eigen::Vector3d c =
+          pose.to_camera((tris.points[t[0]] + tris.points[t[1]] + tris.points[t[2]]) / 3.0);
         if (frustum.outcode(c) != 0) continue;
         Eigen::Vector2d px;
         if (!camera.project(c, px)) continue;
@@ -73,6 +73,8 @@ void record_subpixel_faces(const Triangle_arrays& tris, const Camera& camera, co
         const int x = int(fx), y = int(fy);
         const std::size_t i = std::size_t(y) * width + x;
         if (buffer.face[i] >= 0 && !(c.z() <= double(buffer.depth[i]) * tolerance)) continue;
+        const Eigen::Vector3d v[3] = {pose.to_camera(tris.points[t[0]]), pose.to_camera(tris.points[t[1]]),
+                                      pose.to_camera(tris.points[t[2]])};
         found[k].push_back(Subpixel_face{std::uint32_t(f), x, y, float(projected_area(camera, frustum, v, c))});
       }
     }

@@ -39,6 +39,37 @@ inline void add_quad(std::vector<Eigen::Vector3d>& points, std::vector<std::arra
   triangles.push_back({b, b + 2, b + 1});
 }
 
+/// Appends a grid of `nu` x `nv` quads (two triangles each) whose vertex
+/// (i, j) is `at(i / nu, j / nv)`.
+template <typename Surface>
+void add_grid(std::vector<Eigen::Vector3d>& points, std::vector<std::array<int, 3>>& triangles, int nu, int nv,
+              const Surface& at)
+{
+  const int b = int(points.size());
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) points.push_back(at(double(i) / nu, double(j) / nv));
+  const auto id = [&](int i, int j) { return b + j * (nu + 1) + i; };
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+}
+
+/// The pose of a camera at `eye` looking at `target`, world z up (image y down).
+inline sml::Pose look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target)
+{
+  const Eigen::Vector3d forward = (target - eye).normalized();
+  const Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ()).normalized();
+  const Eigen::Vector3d down = forward.cross(right);
+  sml::Pose pose;
+  pose.R.row(0) = right.transpose();
+  pose.R.row(1) = down.transpose();
+  pose.R.row(2) = forward.transpose();
+  pose.t = -pose.R * eye;
+  return pose;
+}
+
 inline sml::Camera make_pinhole(int width, int height, double f, double cx, double cy)
 {
   sml::Camera c;
