@@ -69,7 +69,18 @@ public:
 
   /// Renders the face-ID buffer of the view (`camera` gives the resolution;
   /// scale it with Camera::scaled_to for a lower-resolution likelihood image).
-  /// Thread-safe.
+  /// Pixel (c, r) is sampled at its centre (c + 0.5, r + 0.5); a centre on an
+  /// edge shared by two faces belongs to exactly one (top-left rule); equally
+  /// near faces resolve to the lower index. Geometry closer than 1e-6 times
+  /// the mesh's bounding-box diagonal is clipped. The rasterizer projects
+  /// vertices with lens distortion and joins them with straight edges (an
+  /// approximation under distortion); the ray caster is exact. The result does
+  /// not depend on the number of threads. Thread-safe.
+  /// \param camera intrinsics and resolution of the buffer
+  /// \param pose world-to-camera transform of the view
+  /// \param options backend, back-face culling, sub-pixel faces
+  /// \returns the face-ID and depth buffers and the sub-pixel faces, in face order
+  /// \throws std::invalid_argument if the camera's parameter count does not match its model
   Face_id_buffer render(const Camera& camera, const Pose& pose,
                         const Visibility_options& options = Visibility_options()) const;
 
