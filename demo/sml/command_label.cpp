@@ -10,6 +10,30 @@
 
 namespace sml::cli {
 
+namespace {
+
+/// "--orientation wall=horizontal": the class by name or index.
+void apply_orientation_override(const std::string& spec, std::vector<Class_info>& classes)
+{
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos) throw CLI::ValidationError("--orientation", "expected CLASS=ORIENTATION, got " + spec);
+  const std::string name = spec.substr(0, eq), value = spec.substr(eq + 1);
+  Class_orientation o;
+  if (value == "up") o = Class_orientation::up;
+  else if (value == "down") o = Class_orientation::down;
+  else if (value == "horizontal") o = Class_orientation::horizontal;
+  else if (value == "none") o = Class_orientation::none;
+  else throw CLI::ValidationError("--orientation", "orientation must be up, down, horizontal or none, got " + value);
+  for (Class_info& c : classes)
+    if (c.name == name || std::to_string(c.index) == name) {
+      c.orientation = o;
+      return;
+    }
+  throw CLI::ValidationError("--orientation", "no class named " + name + " in classes.txt");
+}
+
+} // namespace
+
 Run add_label_command(CLI::App& app)
 {
   struct Args
@@ -23,6 +47,7 @@ Run add_label_command(CLI::App& app)
     std::vector<double> up{0.0, 0.0, 1.0};
     float hard_confidence = 0.9f;
     bool cull_back_faces = false;
+    std::vector<std::string> orientations;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
@@ -44,6 +69,8 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::IsMember({"per-class", "per-cell"}))->capture_default_str();
   cmd->add_option("--histograms-from", a->histograms_from, "coarse (the method) or gt (oracle from gt_faces.txt, analysis only)")
     ->check(CLI::IsMember({"coarse", "gt"}))->capture_default_str();
+  cmd->add_option("--orientation", a->orientations,
+                 "Gravity prior: CLASS=up|down|horizontal|none, overrides classes.txt (repeatable)");
   cmd->add_option("--up", a->up, "Up vector of the gravity prior")->expected(3)->capture_default_str();
   cmd->add_option("--max-sweeps", a->max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--tolerance", a->tolerance, "Stop when a sweep lowers the energy by less than this fraction")->capture_default_str();
@@ -55,7 +82,8 @@ Run add_label_command(CLI::App& app)
   return [a]() {
     Stopwatch total, clock;
     make_output_dir(a->out);
-    const Scene scene = read_scene(a->scene);
+    Scene scene = read_scene(a->scene);
+    for (const std::string& spec : a->orientations) apply_orientation_override(spec, scene.classes);
     const double load_seconds = clock.lap();
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");

@@ -83,6 +83,9 @@ int main(int argc, char** argv)
   try {
     for (auto& c : commands)
       if (c.first->parsed()) return c.second();
+  } catch (const CLI::ValidationError& e) {
+    std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_usage;
   } catch (const sml::Input_error& e) {
     std::cerr << "sml: error: " << e.what() << std::endl;
     return sml::exit_bad_input;
