@@ -25,6 +25,12 @@ void fill_unlabeled_from_neighbors(std::vector<int>& labels,
       nbr[fill[e[1]]++] = e[0];
     }
   }
+  std::vector<std::size_t> count;
+  for (int l : labels)
+    if (l >= 0) {
+      if (std::size_t(l) >= count.size()) count.resize(l + 1, 0);
+      ++count[l];
+    }
   // Breadth-first by rings: every unlabeled facet of ring k+1 takes the
   // smallest label among its ring-k neighbours.
   std::vector<std::uint32_t> frontier;
@@ -44,14 +50,9 @@ void fill_unlabeled_from_neighbors(std::vector<int>& labels,
     for (std::uint32_t h : next) labels[h] = proposal[h];
     frontier.swap(next);
   }
-  // Components that nothing reached: the most frequent label overall.
-  std::vector<std::size_t> count;
-  for (int l : labels)
-    if (l >= 0) {
-      if (std::size_t(l) >= count.size()) count.resize(l + 1, 0);
-      ++count[l];
-    }
   if (count.empty()) return;
+  // Components that nothing reached: the most frequent label of the faces
+  // labelled on entry (counted before the fill, so that the filled faces do not vote).
   const int majority = int(std::max_element(count.begin(), count.end()) - count.begin());
   for (int& l : labels)
     if (l < 0) l = majority;
