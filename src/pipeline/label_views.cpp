@@ -52,14 +52,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0)
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Potts_problem make_problem(const Face_geometry& g, const std::vector<float>& unary, int C, double mu2, double mu3)
+/// The Potts problem with edge weights mu3 + mu2 * disc_e, where disc_e is
+/// the discontinuity factor exp(-angle^2 / (2 (pi/2)^2)) of edge e.
+Potts_problem make_problem(const Face_geometry& g, const std::vector<double>& disc, const std::vector<float>& unary,
+                           int C, double mu2, double mu3)
 {
   Potts_problem p;
   p.num_nodes = g.normals.size();
   p.num_labels = C;
   p.unary.assign(unary.begin(), unary.end());
   p.edges = g.adjacency;
-  p.weights = potts_edge_weights(g.adjacency, g.normals, mu2, mu3);
+  p.weights.resize(disc.size());
+  for (std::size_t e = 0; e < disc.size(); ++e) p.weights[e] = mu3 + mu2 * disc[e];
   return p;
 }
 
@@ -96,13 +100,16 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   for (const auto& n : g.normals)
     if (!has_normal_direction(n)) ++report.faces_without_normal;
 
+  // The discontinuity factor of every edge, shared by the coarse and fine problems.
+  const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
+
   // Coarse labeling: E_data + coarse_smoothness * E_smooth (the paper's E_simpl).
   auto t0 = clock::now();
   std::vector<int> coarse;
   const bool needs_coarse = (options.prior == Prior_kind::local && options.histograms_from == Histogram_source::coarse) ||
                             options.prior == Prior_kind::global;
   if (needs_coarse) {
-    Potts_problem p = make_problem(g, data_costs, C, 0.0, options.coarse_smoothness);
+    Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
     report.coarse = alpha_expansion(p, coarse, options.solver);
   }
   report.coarse_seconds = seconds_since(t0);
@@ -133,7 +140,7 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   std::vector<float> unary = data_costs;
   if (!prior.empty())
     for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
-  Potts_problem fine = make_problem(g, unary, C, w.mu2, w.mu3);
+  Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
   std::vector<int> labels = coarse;  // warm start from the coarse labeling when there is one
   report.fine = alpha_expansion(fine, labels, options.solver);
   report.fine_seconds = seconds_since(t0);
@@ -144,7 +151,6 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
     report.data_energy += data_costs[f * C + labels[f]];
     if (!prior.empty()) report.prior_energy += prior[f * C + labels[f]];
   }
-  const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
   for (std::size_t e = 0; e < g.adjacency.size(); ++e)
     if (labels[g.adjacency[e][0]] != labels[g.adjacency[e][1]]) {
       report.smooth_energy += 1.0;
