@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(SML_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
-foreach(stage core io visibility data_term priors mrf evaluation synth pipeline)
+foreach(stage core io visibility data_term priors mrf evaluation synth pipeline ecosystem robustness)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(_tests)
     add_executable(test_${stage} ${_tests})
@@ -15,7 +15,8 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline)
        AND NOT stage STREQUAL "mrf" AND NOT stage STREQUAL "priors")
       list(APPEND _libs sml_synth)
     endif()
-    if(stage STREQUAL "pipeline")
+    if(stage STREQUAL "pipeline" OR stage STREQUAL "ecosystem"
+       OR stage STREQUAL "robustness")
       set(_libs sml)
     endif()
     target_link_libraries(test_${stage} PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
@@ -27,6 +28,17 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline)
       PROPERTIES LABELS ${stage})
   endif()
 endforeach()
+
+# The robustness tests run the real sml program.
+if(TARGET test_robustness AND TARGET sml_program)
+  add_dependencies(test_robustness sml_program)
+endif()
+
+# libFuzzer targets (clang only, opt-in).
+option(SML_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(SML_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_subdirectory(fuzz)
+endif()
 
 # Benchmarks (Release programs that print numbers; a small run of each is a CTest smoke test).
 add_subdirectory(bench)
