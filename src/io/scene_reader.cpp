@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // read_scene: a scene folder (doc/scene_format.md) into a Scene.
 #include <sml/error.h>
+#include <sml/io/colmap_binary.h>
 #include <sml/io/scene_io.h>
 
 #include "io/mesh_soup.h"
@@ -50,9 +51,12 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
   // Classes first: they are cheap, and a broken classes.txt should not wait for a 5M-face mesh.
   scene.classes = read_classes(folder / "classes.txt");
 
-  const std::filesystem::path images_txt = folder / "sparse" / "images.txt";
-  scene.views = read_colmap_text(folder / "sparse" / "cameras.txt", images_txt);
-  if (scene.views.empty()) throw Input_error(images_txt, "no image: expected at least one calibrated view");
+  const std::filesystem::path sparse = options.sparse_dir.empty() ? folder / "sparse" : options.sparse_dir;
+  scene.views = read_colmap_model(sparse);
+  if (scene.views.empty()) {
+    const bool text = std::filesystem::is_regular_file(sparse / "images.txt", ec);
+    throw Input_error(sparse / (text ? "images.txt" : "images.bin"), "no image: expected at least one calibrated view");
+  }
 
   scene.mesh_path = first_existing_mesh(folder);
   Mesh_read_report report;
@@ -71,7 +75,7 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
     else if (std::filesystem::is_regular_file(png, ec)) view.likelihood_path = png;
     else if (options.require_likelihoods)
       throw Input_error(npy, "missing (and no " + png.filename().string() + "): likelihoods of image " +
-                               std::to_string(view.image_id) + " '" + view.name + "' of sparse/images.txt");
+                               std::to_string(view.image_id) + " '" + view.name + "' of " + sparse.string());
     if (options.read_ground_truth) {
       const std::filesystem::path gt = folder / "gt" / (view.stem + ".png");
       if (std::filesystem::is_regular_file(gt, ec)) view.gt_path = gt;

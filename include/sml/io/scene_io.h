@@ -18,10 +18,13 @@ struct Scene_read_options
   bool read_ground_truth = true;
   /// Require a likelihood file for every view (false: views without one are kept, with an empty path).
   bool require_likelihoods = true;
+  /// The COLMAP model folder (text or binary); empty: `<folder>/sparse`.
+  std::filesystem::path sparse_dir;
 };
 
 /// Loads a scene folder: mesh (mesh.ply | mesh.off | mesh.obj, the first that
-/// exists), classes.txt, sparse/cameras.txt and sparse/images.txt, and the
+/// exists), classes.txt, the COLMAP model of sparse/ (cameras.txt and images.txt,
+/// else cameras.bin and images.bin; see colmap_binary.h), and the
 /// paths of likelihoods/ and gt/ files. The mesh is recentred (Scene::origin).
 /// \throws Input_error for any missing or malformed file.
 Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options = Scene_read_options());
