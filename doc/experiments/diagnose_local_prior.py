@@ -114,7 +114,8 @@ def local_costs(normals, centroids, labels, C, fraction, A=16, I=8, eps=1e-3):
         per_cell = per_class * n_kl[cell] / n_k[cell]
     cap = -np.log(eps)
     to_cost = lambda p: np.minimum(cap, -np.log(np.maximum(np.nan_to_num(p, nan=0.0), 1e-300)))
-    share = n_kl[cell] / n_k[cell]            # share of each class in the face's cell
+    with np.errstate(divide="ignore", invalid="ignore"):
+        share = n_kl[cell] / n_k[cell]        # share of each class in the face's cell
     return to_cost(per_class), to_cost(per_cell), share, d
 
 
@@ -124,7 +125,9 @@ def main():
     ap.add_argument("--scene", required=True)
     ap.add_argument("--runs", required=True)
     ap.add_argument("--cell-fraction", type=float, default=0.15)
+    ap.add_argument("--json", help="also write the key numbers to this file")
     args = ap.parse_args()
+    summary = {}
 
     v, tri = read_ply(os.path.join(args.scene, "mesh.ply"))
     p0, p1, p2 = v[tri[:, 0]], v[tri[:, 1]], v[tri[:, 2]]
@@ -136,6 +139,7 @@ def main():
     C = len(names)
     seen = seen_faces(args.sml, args.scene, args.runs)
     print(f"faces {len(gt)}, seen by some view {seen.sum()} ({seen.mean():.1%})")
+    summary["seen_fraction"] = float(seen.mean())
     print("seen faces per class (gt): " + ", ".join(f"{n} {np.sum(seen & (gt == k))}" for k, n in enumerate(names)))
 
     runs = {}
@@ -147,21 +151,30 @@ def main():
     for m, lab in runs.items():
         rec = [np.mean(lab[seen & (gt == k)] == k) for k in range(C)]
         print(f"  {m:16s} acc {np.mean(lab[seen] == gt[seen]):.4f}  recall " + " ".join(f"{r:.3f}" for r in rec))
+        summary[f"seen_accuracy_{m}"] = float(np.mean(lab[seen] == gt[seen]))
 
     coarse = runs["coarse"]
     cc_class, cc_cell, share, d = local_costs(normals, centroids, coarse, C, args.cell_fraction)
     gc_class, gc_cell, gshare, _ = local_costs(normals, centroids, gt, C, args.cell_fraction)
+    # The pipeline counts every face in the histograms, also the faces no view sees, whose coarse
+    # label is only copied from their neighbours; this variant leaves them out (label -1).
+    sc_class, sc_cell, _, _ = local_costs(normals, centroids, np.where(seen, coarse, -1), C, args.cell_fraction)
     print(f"\ncell size {d:.2f} (fraction {args.cell_fraction})")
     wrong = seen & (coarse != gt)
     idx = np.arange(len(gt))
     print(f"coarse labeling wrong on {wrong.sum()} seen faces ({wrong.sum() / seen.sum():.1%})")
+    summary["coarse_error_rate"] = float(wrong.sum() / seen.sum())
     print("\nprior alone (argmin of its cost) vs the truth, over the seen faces; and where the coarse label is wrong,")
     print("how often the prior costs the wrong coarse label less than the true label (it has learned the mistake):")
     for name, cost in (("coarse per-class", cc_class), ("coarse per-cell", cc_cell),
+                       ("seen coarse per-class", sc_class), ("seen coarse per-cell", sc_cell),
                        ("gt per-class (oracle)", gc_class), ("gt per-cell (oracle)", gc_cell)):
         am = np.argmin(cost, axis=1)
         learned = cost[idx, coarse] < cost[idx, gt]
         margin = (cost[idx, gt] - cost[idx, coarse])[wrong]
+        key = name.replace(" (oracle)", "").replace(" ", "_").replace("-", "_")
+        summary[f"prior_argmin_truth_{key}"] = float(np.mean(am[seen] == gt[seen]))
+        summary[f"learned_mistake_{key}"] = float(np.mean(learned[wrong]))
         print(f"  {name:22s} argmin = truth {np.mean(am[seen] == gt[seen]):.3f}; on coarse errors: prefers the wrong "
               f"label {np.mean(learned[wrong]):.3f}, median cost(true) - cost(wrong) {np.median(margin):+.2f}")
 
@@ -173,6 +186,9 @@ def main():
         if sel.sum():
             print(f"  share of the argmin class in the cell [{lo_s:.2f}, {hi_s:.2f}): {sel.sum():7d} seen faces, "
                   f"argmin = truth {np.mean(am[sel] == gt[sel]):.3f}")
+    minority = seen & (am_share < 0.10)
+    summary["per_class_argmin_minority_fraction"] = float(minority.sum() / seen.sum())
+    summary["per_class_argmin_minority_truth"] = float(np.mean(am[minority] == gt[minority])) if minority.any() else None
     print("\ncoarse labeling confusion over the seen faces (rows gt, columns coarse label):")
     print("            " + " ".join(f"{n[:10]:>10s}" for n in names))
     for g in range(C):
@@ -183,6 +199,10 @@ def main():
             print(f"\n{m}: confusion over the seen faces (rows gt, columns label):")
             for g in range(C):
                 print(f"  {names[g][:10]:10s}" + " ".join(f"{np.sum(seen & (gt == g) & (lab == p)):10d}" for p in range(C)))
+    if args.json:
+        import json
+        with open(args.json, "w") as f:
+            json.dump(summary, f, indent=1, sort_keys=True)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@
 # against the lattice cell edge as a percentage of the largest extent of the scene, with the
 # priors that have no cells (none, gravity, global) as horizontal lines. Writes
 # doc/experiments/cell_size_sweep.csv (means), cell_size_sweep_runs.csv (every run) and
-# doc/cell_size_sweep.png. Rerunnable: finished steps are skipped (FORCE=1 redoes them).
+# doc/cell_size_sweep.png (PRESET=street etc.: the same sweep as an extra check, written to
+# doc/experiments/cell_size_sweep_<preset>.csv/.png). Rerunnable: finished steps are skipped (FORCE=1 redoes them).
 
 # ---- parameters -------------------------------------------------------------------------
 REPO="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -54,6 +55,11 @@ for seed in ${SEEDS}; do
   echo "[cells] ${PRESET} seed ${seed} done ($(( $(date +%s) - start )) s)"
 done
 
-/usr/bin/python3 "${REPO}/doc/experiments/summarize.py" cells --runs "${OUT_DIR}/cells" \
-  --csv "${REPO}/doc/experiments/cell_size_sweep.csv" --png "${REPO}/doc/cell_size_sweep.png" \
-  --results "${REPO}/doc/results.md" --scene-note "${FACES} faces, ${VIEWS} views of ${WIDTH}x${HEIGHT}"
+# courtyard is the sweep of issue 3 (doc/cell_size_sweep.png); other presets are extra checks
+if [[ "${PRESET}" == courtyard ]]; then
+  csv="${REPO}/doc/experiments/cell_size_sweep.csv" png="${REPO}/doc/cell_size_sweep.png"
+else
+  csv="${REPO}/doc/experiments/cell_size_sweep_${PRESET}.csv" png="${REPO}/doc/experiments/cell_size_sweep_${PRESET}.png"
+fi
+/usr/bin/python3 "${REPO}/doc/experiments/summarize.py" cells --runs "${OUT_DIR}/cells" --preset "${PRESET}" \
+  --csv "${csv}" --png "${png}" --results "${REPO}/doc/results.md" --scene-note "${FACES} faces, ${VIEWS} views of ${WIDTH}x${HEIGHT}"
