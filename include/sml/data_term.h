@@ -11,6 +11,7 @@
 /// \f$-\log S_f(l)\f$ (it does not change the minimiser) and keeps the
 /// costs bounded; \f$\varepsilon\f$ floors classes that no pixel supports.
 
+#include <sml/io/likelihood_io.h>
 #include <sml/scene.h>
 #include <sml/visibility.h>
 
@@ -27,6 +28,10 @@ struct Data_term_options
   Visibility_options visibility;
   /// Confidence given to the labelled class of a hard-label PNG.
   float hard_confidence = 0.9f;
+  /// Class colours, for likelihood PNGs that are colour-palette segmentations
+  /// (see read_likelihood_image); empty: colour PNGs are rejected. label_views
+  /// fills it from the classes when empty.
+  Class_palette palette;
   /// Called after each view with (views done, views total); may be empty.
   std::function<void(std::size_t, std::size_t)> progress;
 };

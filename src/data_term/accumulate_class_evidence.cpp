@@ -146,7 +146,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           const View& view = views[v];
           out->coverage.name = view.name;
           if (view.likelihood_path.empty()) return out;
-          Likelihood_image image = read_likelihood_image(view.likelihood_path, C);
+          Likelihood_image image = read_likelihood_image(view.likelihood_path, C, options.palette);
           image.hard_confidence = options.hard_confidence;
           const Camera cam = internal::camera_for_image(view, image.width(), image.height(), view.likelihood_path);
           const Face_id_buffer buffer = visibility.render(cam, view.pose, options.visibility);

@@ -170,7 +170,10 @@ Scene_labeling label_views(const Mesh& mesh, const std::vector<View>& views, con
 
   auto t0 = clock::now();
   const Visibility_context visibility(mesh);
-  const Class_evidence evidence = accumulate_class_evidence(views, C, visibility, options.data);
+  Data_term_options data = options.data;
+  if (data.palette.empty())
+    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
+  const Class_evidence evidence = accumulate_class_evidence(views, C, visibility, data);
   report.views = evidence.views;
   report.unseen_faces = evidence.num_unseen();
   out.posteriors = class_posteriors(evidence);

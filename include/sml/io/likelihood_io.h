@@ -5,6 +5,7 @@
 /// \file likelihood_io.h
 /// Per-view class likelihoods: NumPy .npy scores (H, W, C) or 8-bit label PNGs.
 
+#include <array>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -100,6 +101,24 @@ private:
 /// label image, values < num_classes or 255).
 /// \throws Input_error naming the file and the field (dtype, shape, value) that is wrong.
 Likelihood_image read_likelihood_image(const std::filesystem::path& path, int num_classes);
+
+/// The colour of each class (classes.txt), index order, for colour-palette PNGs.
+using Class_palette = std::vector<std::array<std::uint8_t, 3>>;
+
+/// read_likelihood_image, also accepting 8-bit RGB (or RGBA, alpha ignored)
+/// PNGs whose colours are those of `palette`: each pixel becomes a hard label,
+/// the class of its colour, or unknown (255) for a colour no class has.
+/// Single-channel PNGs and .npy files are read as by read_likelihood_image.
+/// \param palette class colours, `palette.size() == num_classes`; empty: colour PNGs are rejected
+/// 	hrows Input_error for a malformed file, or two classes with the same colour
+Likelihood_image read_likelihood_image(const std::filesystem::path& path, int num_classes,
+                                       const Class_palette& palette);
+
+/// Decodes a colour-palette PNG into hard labels (255 where the colour is no class's).
+/// \param width, height receive the image size when not null
+/// 	hrows Input_error if missing, not 8-bit RGB(A), or two classes share a colour
+std::vector<std::uint8_t> read_palette_png(const std::filesystem::path& path, const Class_palette& palette,
+                                           int* width = nullptr, int* height = nullptr);
 
 /// Writes a float32 (H, W, C) .npy file (atomically).
 void write_npy_float32(const std::filesystem::path& path, int height, int width, int channels, const float* data);
