@@ -64,7 +64,13 @@ struct Local_prior_options
   /// Inclination bins over [0, pi]. Default 8 (22.5 degrees, the same angular
   /// width as the azimuth bins).
   int inclination_bins = 8;
-  Histogram_normalization normalization = Histogram_normalization::per_class;
+  /// Default per_cell, by measurement (doc/results.md): on every synthesizer
+  /// preset it gives a higher mean IoU than per_class (3 seeds each), because a
+  /// per_class histogram of a class with a handful of coarse facets in a cell
+  /// (mostly the classifier's isolated errors) is as peaked as that of the
+  /// cell's main class, so the prior alone names such a minority class for a
+  /// fifth to a third of the faces, and almost always wrongly.
+  Histogram_normalization normalization = Histogram_normalization::per_cell;
   /// Floor of the probability: a class absent from the cell, or a bin never
   /// seen, costs -log(eps) (6.9 for the default 1e-3). It bounds what one
   /// unseen orientation can cost against the data term, whose own floor is of
