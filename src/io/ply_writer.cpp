@@ -42,7 +42,8 @@ private:
 };
 
 void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
-               const std::vector<int>* labels, const std::vector<Class_info>* classes)
+               const std::vector<int>* labels, const std::vector<Class_info>* classes,
+               const std::vector<float>* probabilities = nullptr)
 {
   if (mesh.has_garbage())
     throw std::invalid_argument("write PLY: the mesh has removed elements; call collect_garbage() first");
@@ -50,6 +51,10 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
   if (labels && labels->size() != num_faces)
     throw std::invalid_argument("write_labeled_ply: " + std::to_string(labels->size()) + " labels for " +
                                 std::to_string(num_faces) + " faces");
+  if (probabilities && probabilities->size() != num_faces * classes->size())
+    throw std::invalid_argument("write_labeled_ply: " + std::to_string(probabilities->size()) +
+                                " probabilities, expected faces x classes = " +
+                                std::to_string(num_faces * classes->size()));
   if (labels)
     for (std::size_t f = 0; f < num_faces; ++f) {
       const int l = (*labels)[f];
@@ -67,6 +72,7 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
          << "element face " << num_faces << '\n'
          << "property list uchar int vertex_indices\n";
   if (labels) header << "property int label\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (probabilities) header << "property list uchar float label_probabilities\n";
   header << "end_header\n";
 
   Atomic_output_file file(path, true);
@@ -98,6 +104,12 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
         sink.put(rgb[1]);
         sink.put(rgb[2]);
       }
+      if (probabilities) {
+        const std::size_t C = classes->size();
+        sink.put(std::uint8_t(C));
+        const float* p = probabilities->data() + f.idx() * C;
+        for (std::size_t c = 0; c < C; ++c) sink.put(p[c]);
+      }
     }
   }
   file.commit();
@@ -109,6 +121,14 @@ void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, cons
                        const std::vector<int>& labels, const std::vector<Class_info>& classes)
 {
   write_ply(path, mesh, origin, &labels, &classes);
+}
+
+void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+                       const std::vector<int>& labels, const std::vector<Class_info>& classes,
+                       const std::vector<float>& label_probabilities)
+{
+  if (classes.size() > 255) throw std::invalid_argument("write_labeled_ply: label_probabilities hold at most 255 classes");
+  write_ply(path, mesh, origin, &labels, &classes, &label_probabilities);
 }
 
 void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin)

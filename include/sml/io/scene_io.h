@@ -82,6 +82,14 @@ std::vector<int> read_labels_file(const std::filesystem::path& path, std::size_t
 void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
                        const std::vector<int>& labels, const std::vector<Class_info>& classes);
 
+/// write_labeled_ply, each face also carrying `property list uchar float
+/// label_probabilities` (after red green blue): its C values of
+/// `label_probabilities`, row-major faces x classes (Scene_labeling::posteriors).
+/// \throws std::invalid_argument if the size is not faces x classes
+void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+                       const std::vector<int>& labels, const std::vector<Class_info>& classes,
+                       const std::vector<float>& label_probabilities);
+
 /// Writes `mesh` (with origin added back) as binary PLY.
 void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin);
 
