@@ -74,8 +74,9 @@ void write_through_temporary(const std::filesystem::path& path, Writer&& write)
   }
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
+    const std::string reason = ec.message();  // before remove() overwrites ec
     std::filesystem::remove(tmp, ec);
-    throw Output_error(path.string() + ": could not be renamed into place: " + ec.message());
+    throw Output_error(path.string() + ": could not be renamed into place: " + reason);
   }
 }
 

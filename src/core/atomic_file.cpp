@@ -51,8 +51,9 @@ void Atomic_output_file::commit()
   std::filesystem::rename(m_tmp, m_path, ec);
   m_committed = true;
   if (ec) {
+    const std::string reason = ec.message();  // before remove() overwrites ec
     std::filesystem::remove(m_tmp, ec);
-    throw Output_error(m_path.string() + ": could not be renamed into place: " + ec.message());
+    throw Output_error(m_path.string() + ": could not be renamed into place: " + reason);
   }
 }
 
