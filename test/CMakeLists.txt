@@ -40,5 +40,13 @@ if(SML_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_subdirectory(fuzz)
 endif()
 
+# The CGAL-API examples run on the committed tiny scene.
+foreach(_example label_polyhedron label_surface_mesh)
+  if(TARGET ${_example})
+    add_test(NAME example_${_example} COMMAND ${_example} ${SML_TEST_DATA_DIR}/tiny_scene)
+    set_tests_properties(example_${_example} PROPERTIES LABELS examples)
+  endif()
+endforeach()
+
 # Benchmarks (Release programs that print numbers; a small run of each is a CTest smoke test).
 add_subdirectory(bench)
