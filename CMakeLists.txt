@@ -40,6 +40,25 @@ target_link_libraries(sml INTERFACE sml_core sml_io sml_visibility sml_data_term
   sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline)
 add_library(sml::sml ALIAS sml)
 
+# The installed package: find_package(sml CONFIG) and target sml::sml. Only
+# the libraries and headers (component sml_dev), so that a consumer needs no
+# program built.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(SML_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/sml)
+install(TARGETS sml_deps sml_core sml_io sml_visibility sml_data_term sml_priors sml_mrf sml_evaluation
+                sml_synth sml_pipeline sml
+        EXPORT smlTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sml_dev
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/sml DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sml_dev)
+install(EXPORT smlTargets NAMESPACE sml:: DESTINATION ${SML_INSTALL_CMAKEDIR} COMPONENT sml_dev)
+configure_package_config_file(cmake/smlConfig.cmake.in ${PROJECT_BINARY_DIR}/smlConfig.cmake
+                              INSTALL_DESTINATION ${SML_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/smlConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/smlConfig.cmake ${PROJECT_BINARY_DIR}/smlConfigVersion.cmake
+        DESTINATION ${SML_INSTALL_CMAKEDIR} COMPONENT sml_dev)
+
 if(SML_BUILD_DEMO)
   add_subdirectory(demo)
 endif()

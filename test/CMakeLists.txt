@@ -48,5 +48,12 @@ foreach(_example label_polyhedron label_surface_mesh)
   endif()
 endforeach()
 
+# The installed package, used by a separate project (test/consumer).
+add_test(NAME consumer_of_installed_package
+  COMMAND ${CMAKE_COMMAND} -DSML_BINARY_DIR=${PROJECT_BINARY_DIR} -DSML_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer_test -DSCENE=${SML_TEST_DATA_DIR}/tiny_scene
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+set_tests_properties(consumer_of_installed_package PROPERTIES LABELS consumer TIMEOUT 600)
+
 # Benchmarks (Release programs that print numbers; a small run of each is a CTest smoke test).
 add_subdirectory(bench)
