@@ -1,11 +1,15 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml label --scene DIR --out DIR [--method mrf|argmax] [--prior local|none|gravity|global] ...
 #include "command.h"
+#include "json_config.h"
+#include "progress.h"
 #include "report_json.h"
 
+#include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 
+#include <fstream>
 #include <iostream>
 
 namespace sml::cli {
@@ -38,7 +42,7 @@ Run add_label_command(CLI::App& app)
 {
   struct Args
   {
-    std::filesystem::path scene, out;
+    std::filesystem::path scene, out, cameras;
     std::string method = "mrf", prior = "local", normalization = "per-class", backend = "rasterize";
     std::string histograms_from = "coarse";
     std::optional<double> mu1, mu2, mu3, cell_size, cell_fraction;
@@ -52,7 +56,10 @@ Run add_label_command(CLI::App& app)
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
   cmd->add_option("--scene", a->scene, "Scene folder (doc/scene_format.md)")->required();
-  cmd->add_option("--out", a->out, "Output folder: labeled.ply, labels.txt, report.json")->required();
+  cmd->add_option("--out", a->out, "Output folder: labeled.ply, labeled.obj/.mtl, labels.txt, report.json")->required();
+  cmd->add_option("--cameras", a->cameras, "COLMAP model folder (text or binary) instead of SCENE/sparse");
+  CLI::Option* config = cmd->set_config("--config", "", "JSON file of parameters (keys: long option names)");
+  cmd->config_formatter(std::make_shared<Json_config>());
   cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
     ->check(CLI::IsMember({"mrf", "argmax"}))->capture_default_str();
   cmd->add_option("--prior", a->prior, "Orientation prior")
@@ -79,10 +86,12 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--visibility", a->backend, "Visibility backend")->check(CLI::IsMember({"rasterize", "ray-cast"}))->capture_default_str();
   cmd->add_flag("--cull-back-faces", a->cull_back_faces, "Facets facing away from a camera are not seen by it");
 
-  return [a]() {
+  return [a, config]() {
     Stopwatch total, clock;
     make_output_dir(a->out);
-    Scene scene = read_scene(a->scene);
+    Scene_read_options read_options;
+    read_options.sparse_dir = a->cameras;
+    Scene scene = read_scene(a->scene, read_options);
     for (const std::string& spec : a->orientations) apply_orientation_override(spec, scene.classes);
     const double load_seconds = clock.lap();
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
@@ -107,14 +116,29 @@ Run add_label_command(CLI::App& app)
     o.data.hard_confidence = a->hard_confidence;
     o.data.visibility.backend = a->backend == "ray-cast" ? Visibility_backend::ray_cast : Visibility_backend::rasterize;
     o.data.visibility.cull_back_faces = a->cull_back_faces;
-    o.data.progress = [](std::size_t done, std::size_t n) {
-      log_verbose("data term: view " + std::to_string(done) + "/" + std::to_string(n));
+    auto data_progress = std::make_shared<Progress>("data term, views");
+    o.data.progress = [data_progress](std::size_t done, std::size_t n) {
+      data_progress->update(done, n);
+      if (done == n) data_progress->finish();
+    };
+    auto solver_progress = std::make_shared<Progress>("alpha-expansion, sweeps");
+    o.solver.sweep_done = [solver_progress](int sweep, int max_sweeps, double energy) {
+      solver_progress->update(std::size_t(sweep), std::size_t(max_sweeps), "energy " + std::to_string(energy));
     };
     if (o.histograms_from == Histogram_source::ground_truth && scene.gt_faces.empty())
       throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
 
     const Scene_labeling result = label_scene(scene, o);
     const Labeling_report& r = result.report;
+    // A view that sees none of the mesh (wrong pose, another scene's camera) adds
+    // nothing to the data term: it is kept, but the user is told, here and in report.json.
+    std::vector<std::string> warnings;
+    for (std::size_t i = 0; i < r.views.size() && i < scene.views.size(); ++i)
+      if (r.views[i].used && r.views[i].visible_faces == 0) {
+        warnings.push_back("view '" + scene.views[i].name + "' (image " + std::to_string(scene.views[i].image_id) +
+                           ") sees none of the mesh; it adds nothing to the data term");
+        std::cerr << "sml: warning: " << warnings.back() << std::endl;
+      }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
@@ -122,7 +146,10 @@ Run add_label_command(CLI::App& app)
           std::to_string(r.fine_seconds) + " s");
 
     clock.lap();
-    write_labeled_ply(a->out / "labeled.ply", scene.mesh, scene.origin, result.labels, scene.classes);
+    solver_progress->finish();
+    write_labeled_ply(a->out / "labeled.ply", scene.mesh, scene.origin, result.labels, scene.classes,
+                      result.posteriors);
+    write_labeled_obj(a->out / "labeled.obj", scene.mesh, scene.origin, result.labels, scene.classes);
     write_face_labels(a->out / "labels.txt", result.labels);
     const double write_seconds = clock.lap();
 
@@ -140,7 +167,15 @@ Run add_label_command(CLI::App& app)
                          {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
                          {"fine", r.fine_seconds},      {"write", write_seconds},
                          {"total", total.seconds()}};
+    report["warnings"] = warnings;
+    if (config->count() > 0) {
+      const std::filesystem::path config_path = config->as<std::string>();
+      std::ifstream in(config_path);
+      report["config"] = {{"file", config_path.string()}, {"values", nlohmann::json::parse(in, nullptr, false)}};
+    }
     report["outputs"] = {{"labeled_ply", (a->out / "labeled.ply").string()},
+                         {"labeled_obj", (a->out / "labeled.obj").string()},
+                         {"labeled_mtl", (a->out / "labeled.mtl").string()},
                          {"labels", (a->out / "labels.txt").string()}};
     write_json(a->out / "report.json", report);
     log("wrote " + (a->out / "labeled.ply").string() + " in " + std::to_string(total.seconds()) + " s total");
