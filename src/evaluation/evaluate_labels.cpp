@@ -146,7 +146,16 @@ Evaluation evaluate_labels(const Scene& scene, const Visibility_context& visibil
     }
   });
   for (const std::exception_ptr& error : errors)
-    if (error) std::rethrow_exception(error);
+    if (error) {
+      // No partial output: the per-view images this run already wrote go too
+      // (a bad gt image of a later view must not leave the earlier ones behind).
+      for (const View_evaluation& e : result.views)
+        if (!e.image_path.empty()) {
+          std::error_code ec;
+          std::filesystem::remove(e.image_path, ec);
+        }
+      std::rethrow_exception(error);
+    }
 
   Confusion_matrix pixels(C);
   for (const View_evaluation& e : result.views) pixels += e.confusion;
