@@ -147,11 +147,15 @@ def main():
         path = os.path.join(args.runs, m, "labels.txt")
         if os.path.exists(path):
             runs[m] = read_labels(path)
-    print("\nface accuracy over the seen faces, and per-class recall (" + ", ".join(names) + "):")
+    print("\nface accuracy over the seen faces, per-class recall (" + ", ".join(names) + "), and accuracy over the "
+          "unseen faces (labelled by the neighbours and the prior only):")
     for m, lab in runs.items():
         rec = [np.mean(lab[seen & (gt == k)] == k) for k in range(C)]
-        print(f"  {m:16s} acc {np.mean(lab[seen] == gt[seen]):.4f}  recall " + " ".join(f"{r:.3f}" for r in rec))
+        unseen_acc = np.mean(lab[~seen] == gt[~seen]) if (~seen).any() else float("nan")
+        print(f"  {m:16s} acc {np.mean(lab[seen] == gt[seen]):.4f}  recall " + " ".join(f"{r:.3f}" for r in rec) +
+              f"  unseen acc {unseen_acc:.3f}")
         summary[f"seen_accuracy_{m}"] = float(np.mean(lab[seen] == gt[seen]))
+        summary[f"unseen_accuracy_{m}"] = float(unseen_acc)
 
     coarse = runs["coarse"]
     cc_class, cc_cell, share, d = local_costs(normals, centroids, coarse, C, args.cell_fraction)

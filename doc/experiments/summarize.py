@@ -36,17 +36,19 @@ TABLE2 = [("average", "accuracy"), ("average", "recall"), ("average", "f1"), ("a
 TABLE2_HEADER = ["avg acc", "avg rec", "avg F", "avg prec", "ovr acc", "ovr rec", "ovr F", "ovr prec", "IoU"]
 PRESET_ORDER = ["street", "fountain", "courtyard", "failure"]
 METHOD_ORDER = ["argmax", "coarse", "none", "local", "local_per_cell", "gravity", "global", "oracle",
-                "oracle_per_cell"]
+                "oracle_per_cell", "none_mu2_1", "gravity_mu2_02"]
 METHOD_LABEL = {
     "argmax": "argmax (summed likelihoods)",
     "coarse": "coarse labeling (E_data + E_smooth)",
     "none": "none (paper's Baseline)",
-    "local": "local, per-class (paper, default)",
-    "local_per_cell": "local, per-cell",
+    "local": "local, per-class",
+    "local_per_cell": "local, per-cell (library default)",
     "gravity": "gravity (Blaha et al.)",
     "global": "global (Romanoni et al. 2017)",
     "oracle": "oracle: local per-class, gt histograms",
     "oracle_per_cell": "oracle: local per-cell, gt histograms",
+    "none_mu2_1": "diagnosis: none with gravity's mu2 1.0, mu3 1.0",
+    "gravity_mu2_02": "diagnosis: gravity with mu2 0.2, mu3 1.0",
 }
 
 
@@ -193,7 +195,8 @@ def ablation(args):
 
     md.append("### Paired IoU differences (same scene), mean over seeds [min, max]\n")
     pairs = [("local", "none"), ("local", "gravity"), ("local", "global"), ("local_per_cell", "none"),
-             ("local_per_cell", "local"), ("none", "argmax"), ("local", "argmax"), ("oracle", "local"),
+             ("local_per_cell", "local"), ("local_per_cell", "gravity"), ("local_per_cell", "global"),
+             ("none_mu2_1", "none"), ("gravity_mu2_02", "none"), ("local_per_cell", "gravity_mu2_02"), ("none", "argmax"), ("local", "argmax"), ("oracle", "local"),
              ("oracle", "none"), ("oracle_per_cell", "none")]
     md.append("| difference | " + " | ".join(presets) + " |")
     md.append("|---|" + "---|" * len(presets))
@@ -265,7 +268,7 @@ def cells(args):
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(7, 4.2))
     xs = [100 * f for f in fractions]
-    styles = {"local": ("tab:green", "s", "local, per-class (paper)"), "local_per_cell": ("tab:olive", "^", "local, per-cell"),
+    styles = {"local": ("tab:green", "s", "local, per-class"), "local_per_cell": ("tab:olive", "^", "local, per-cell"),
               "oracle": ("tab:gray", "o", "oracle (gt histograms, per-class)"),
               "oracle_per_cell": ("silver", "v", "oracle (gt histograms, per-cell)")}
     for m in swept:
@@ -377,7 +380,9 @@ def diagnosis(args):
             ("learned_mistake_seen_coarse_per_cell", "learned per-cell, seen only"),
             ("learned_mistake_gt_per_class", "learned oracle"),
             ("per_class_argmin_minority_fraction", "per-class argmin <10% of cell"),
-            ("per_class_argmin_minority_truth", "... of which true")]
+            ("per_class_argmin_minority_truth", "... of which true"),
+            ("unseen_accuracy_argmax", "unseen acc argmax"), ("unseen_accuracy_none", "unseen acc none"),
+            ("unseen_accuracy_local_per_cell", "unseen acc per-cell")]
     md = ["Face-level, over the faces some view sees, mean over the seeds (every scene: "
           f"`{os.path.relpath(args.runs)}/<preset>_s<seed>.txt`, numbers `{os.path.relpath(args.csv)}`). "
           "\"argmin=truth\": the prior alone (argmin of its cost table, built from the coarse labeling or, for "
