@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml label --scene DIR --out DIR [--method mrf|argmax] [--prior local|none|gravity|global] ...
 #include "command.h"
-#include "json_config.h"
 #include "progress.h"
 #include "report_json.h"
 
@@ -58,8 +57,8 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--scene", a->scene, "Scene folder (doc/scene_format.md)")->required();
   cmd->add_option("--out", a->out, "Output folder: labeled.ply, labeled.obj/.mtl, labels.txt, report.json")->required();
   cmd->add_option("--cameras", a->cameras, "COLMAP model folder (text or binary) instead of SCENE/sparse");
-  CLI::Option* config = cmd->set_config("--config", "", "JSON file of parameters (keys: long option names)");
-  cmd->config_formatter(std::make_shared<Json_config>());
+  // --config FILE.json is the program's (main.cpp): its keys fill these options.
+  CLI::Option* config = app.get_config_ptr();
   cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
     ->check(CLI::IsMember({"mrf", "argmax"}))->capture_default_str();
   cmd->add_option("--prior", a->prior, "Orientation prior")
@@ -130,15 +129,6 @@ Run add_label_command(CLI::App& app)
 
     const Scene_labeling result = label_scene(scene, o);
     const Labeling_report& r = result.report;
-    // A view that sees none of the mesh (wrong pose, another scene's camera) adds
-    // nothing to the data term: it is kept, but the user is told, here and in report.json.
-    std::vector<std::string> warnings;
-    for (std::size_t i = 0; i < r.views.size() && i < scene.views.size(); ++i)
-      if (r.views[i].used && r.views[i].visible_faces == 0) {
-        warnings.push_back("view '" + scene.views[i].name + "' (image " + std::to_string(scene.views[i].image_id) +
-                           ") sees none of the mesh; it adds nothing to the data term");
-        std::cerr << "sml: warning: " << warnings.back() << std::endl;
-      }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
@@ -167,7 +157,6 @@ Run add_label_command(CLI::App& app)
                          {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
                          {"fine", r.fine_seconds},      {"write", write_seconds},
                          {"total", total.seconds()}};
-    report["warnings"] = warnings;
     if (config->count() > 0) {
       const std::filesystem::path config_path = config->as<std::string>();
       std::ifstream in(config_path);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml: semantic mesh labeling from calibrated images and their 2D segmentations.
 #include "command.h"
+#include "json_config.h"
 
 #include <sml/atomic_file.h>
 #include <sml/error.h>
@@ -55,6 +56,8 @@ int main(int argc, char** argv)
     ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet,-q", g.quiet, "Only errors on stderr");
   app.add_flag("--verbose,-v", g.verbose, "More log lines");
+  app.set_config("--config", "", "JSON file of parameters: keys are the long option names of the subcommand");
+  app.config_formatter(std::make_shared<Json_config>(&app));
 
   std::vector<std::pair<CLI::App*, Run>> commands;
   auto add = [&](Run (*adder)(CLI::App&)) {

@@ -269,6 +269,7 @@ Alpha_expansion_result solve(const Potts_problem& problem, std::vector<int>& lab
     ++result.sweeps;
     energy = potts_energy(problem, labels); // drop the rounding of the running sum
     result.sweep_energies.push_back(energy);
+    if (options.sweep_done) options.sweep_done(result.sweeps, options.max_sweeps, energy);
     if (!changed || sweep_start_energy - energy < options.relative_tolerance * std::abs(energy)) converged = true;
   }
   result.energy = energy;

@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <stdexcept>
+#include <functional>
 #include <vector>
 
 namespace sml {
@@ -41,6 +42,9 @@ struct Alpha_expansion_options
   /// 1.35 s CPU) and reached the same energy, and double keeps the unary
   /// differences exact; float saves 4 bytes per arc.
   Capacity_precision capacity_precision = Capacity_precision::double_precision;
+  /// Called after each sweep with (sweeps done, max_sweeps, energy); may be
+  /// empty. For progress display: it does not change the result.
+  std::function<void(int, int, double)> sweep_done;
 };
 
 /// What a solve did.
