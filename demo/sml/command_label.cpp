@@ -129,6 +129,15 @@ Run add_label_command(CLI::App& app)
 
     const Scene_labeling result = label_scene(scene, o);
     const Labeling_report& r = result.report;
+    // A view that sees none of the mesh (wrong pose, another scene's camera) adds
+    // nothing to the data term: it is kept, but the user is told, here and in report.json.
+    std::vector<std::string> warnings;
+    for (std::size_t i = 0; i < r.views.size() && i < scene.views.size(); ++i)
+      if (r.views[i].used && r.views[i].visible_faces == 0) {
+        warnings.push_back("view '" + scene.views[i].name + "' (image " + std::to_string(scene.views[i].image_id) +
+                           ") sees none of the mesh; it adds nothing to the data term");
+        std::cerr << "sml: warning: " << warnings.back() << std::endl;
+      }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
@@ -157,6 +166,7 @@ Run add_label_command(CLI::App& app)
                          {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
                          {"fine", r.fine_seconds},      {"write", write_seconds},
                          {"total", total.seconds()}};
+    report["warnings"] = warnings;
     if (config->count() > 0) {
       const std::filesystem::path config_path = config->as<std::string>();
       std::ifstream in(config_path);
