@@ -6,6 +6,7 @@
 #include "io/io_test_util.h"
 
 #include <sml/io/scene_io.h>
+#include <sml/label_faces.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -121,6 +122,16 @@ TEST_F(Sml_program, synth_label_evaluate_write_the_outputs_and_exit_0)
   const nlohmann::json metrics = nlohmann::json::parse(read_text(eval / "evaluation.json"));
   EXPECT_FALSE(metrics.empty());
   EXPECT_TRUE(temporary_files(m_dir.path()).empty());
+}
+
+TEST_F(Sml_program, label_with_the_defaults_gives_the_library_defaults)
+{
+  const fs::path out = m_dir / "defaults";
+  const Run_result r = run_sml("-q label --scene " + quoted(scene()) + " --out " + quoted(out), m_dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const sml::Scene s = sml::read_scene(scene());
+  const std::vector<int> expected = sml::label_scene(s).labels;
+  EXPECT_EQ(sml::read_face_labels(out / "labels.txt", s.mesh.number_of_faces()), expected);
 }
 
 TEST_F(Sml_program, method_argmax_works)
