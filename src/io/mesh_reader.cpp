@@ -79,17 +79,25 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
                                   " out of range, the mesh has " + std::to_string(num_points) + " vertices");
     // Fan triangulation in place: polygon (v0 .. vn-1) -> (v0, vk, vk+1).
     for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
-      const std::array<std::size_t, 3> t{{polygon[0], polygon[k], polygon[k + 1]}};
-      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
-        throw Input_error(path, "face " + std::to_string(f) + " (triangle " + std::to_string(soup.triangles.size()) +
-                                  "): repeated vertex index " +
-                                  std::to_string(t[0] == t[1] || t[0] == t[2] ? t[0] : t[1]) +
-                                  "; degenerate faces are not supported (face i must be triangle i of the file): "
-                                  "remove them from the file");
+      std::array<std::size_t, 3> t{{polygon[0], polygon[k], polygon[k + 1]}};
+      // A repeated index (a, a, b) cannot be a Surface_mesh face, and dropping
+      // it would shift every later face: it gets a copy of the repeated vertex,
+      // (a, a', b), a zero-area face that keeps its place and its edge (b, a)
+      // to the neighbour, from which it takes its label through the smoothness.
+      if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+        ++report.repeated_index_faces;
+        for (int j = 1; j < 3; ++j)
+          if (t[j] == t[0] || (j == 2 && t[2] == t[1])) {
+            const Point_3 copy = soup.points[t[j]];
+            soup.points.push_back(copy);
+            t[j] = soup.points.size() - 1;
+          }
+      }
       soup.triangles.push_back(t);
     }
   }
   report.num_points = num_points;
+  report.copied_vertices = soup.points.size() - num_points;
   report.num_polygons = polygons.size();
   report.num_triangles = soup.triangles.size();
 }

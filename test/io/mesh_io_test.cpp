@@ -132,6 +132,41 @@ TEST(ReadMesh, NonManifoldSoupIsRepairedKeepingFaceOrder)
   EXPECT_GT(report.duplicated_vertices + report.reversed_faces, 0u);
 }
 
+TEST(ReadMesh, RepeatedIndexFacesKeepTheirPlace)
+{
+  Scratch_dir dir;
+  // Face 1 is (0, 2, 2), face 2 (4, 4, 4), face 3 (2, 1, 1): each keeps its index, on copies of the repeated vertex.
+  write_binary_ply(dir / "degenerate.ply", {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {5, 5, 5}},
+                   {{0, 1, 2}, {0, 2, 2}, {4, 4, 4}, {2, 1, 1}});
+  Mesh_read_report report;
+  const Mesh mesh = read_mesh(dir / "degenerate.ply", &report);
+  ASSERT_EQ(mesh.number_of_faces(), 4u);
+  EXPECT_EQ(report.repeated_index_faces, 3u);
+  EXPECT_EQ(report.copied_vertices, 4u);
+  EXPECT_EQ(mesh.number_of_vertices(), 9u);
+  const Triangle_arrays t = make_triangle_arrays(mesh);
+  const std::vector<double> areas = compute_face_areas(t);
+  EXPECT_GT(areas[0], 0.0);
+  EXPECT_EQ(areas[1], 0.0);
+  EXPECT_EQ(areas[2], 0.0);
+  EXPECT_EQ(areas[3], 0.0);
+  EXPECT_FALSE(report.repaired);
+  // The first vertex of each face is the file's; the copies sit on the repeated vertex.
+  EXPECT_EQ(t.triangles[1][0], 0u);
+  EXPECT_EQ(t.triangles[1][1], 2u);
+  EXPECT_EQ(t.points[t.triangles[1][2]], t.points[2]);
+  EXPECT_EQ(t.triangles[3][0], 2u);
+  EXPECT_EQ(t.triangles[3][1], 1u);
+  EXPECT_EQ(t.points[t.triangles[3][2]], t.points[1]);
+  for (std::size_t f = 0; f < 4; ++f)
+    for (int k = 0; k < 3; ++k) EXPECT_NE(t.triangles[f][k], t.triangles[f][(k + 1) % 3]) << f;
+  // (0, 2, 2') and (2, 1, 1') still share an edge with face 0: they take its label through the smoothness.
+  const halfedge_descriptor h = mesh.halfedge(vertex_descriptor(2), vertex_descriptor(0));
+  ASSERT_TRUE(h.is_valid());
+  EXPECT_FALSE(mesh.is_border(h));
+  EXPECT_FALSE(mesh.is_border(mesh.opposite(h)));
+}
+
 TEST(ReadMesh, BadInputIsReportedWithTheFile)
 {
   Scratch_dir dir;
@@ -143,8 +178,6 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "range.ply"); }, {"range.ply", "face 1", "vertex index 3 out of range"});
   write_text(dir / "range.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 4\n");
   expect_input_error([&] { read_mesh(dir / "range.obj"); }, {"range.obj", "face 0", "out of range"});
-  write_binary_ply(dir / "degenerate.ply", {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}}, {{0, 1, 2}, {0, 2, 2}});
-  expect_input_error([&] { read_mesh(dir / "degenerate.ply"); }, {"degenerate.ply", "face 1", "repeated vertex index 2"});
   write_text(dir / "two.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n2 0 1\n");
   expect_input_error([&] { read_mesh(dir / "two.off"); }, {"two.off", "face 0", "expected at least 3"});
   write_text(dir / "garbage.off", "OFF\n3 1 0\n0 0 zero\n1 0 0\n1 1 0\n3 0 1 2\n");

@@ -48,6 +48,11 @@ struct Mesh_read_report
   bool repaired = false;
   std::size_t duplicated_vertices = 0; ///< vertices added by the repair
   std::size_t reversed_faces = 0;      ///< faces whose vertex order the repair reversed
+  /// Triangles with a repeated vertex index, (a, a, b) or (a, a, a): kept in
+  /// place as zero-area faces on copies of the repeated vertex (appended after
+  /// the file's vertices), so that face i is still triangle i of the file.
+  std::size_t repeated_index_faces = 0;
+  std::size_t copied_vertices = 0;     ///< vertices appended for them
 };
 
 /// read_mesh, also telling what was done (triangulation, repair).
