@@ -42,7 +42,10 @@ Run add_label_command(CLI::App& app)
   struct Args
   {
     std::filesystem::path scene, out, cameras;
-    std::string method = "mrf", prior = "local", normalization = "per-class", backend = "rasterize";
+    std::string method = "mrf", prior = "local", backend = "rasterize";
+    // The library's default, so that `sml label` and label_scene() agree.
+    std::string normalization =
+      Local_prior_options().normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class";
     std::string histograms_from = "coarse";
     std::optional<double> mu1, mu2, mu3, cell_size, cell_fraction;
     int azimuth_bins = 16, inclination_bins = 8, max_sweeps = 20;
