@@ -59,6 +59,16 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/smlConfigVersion.cmake CO
 install(FILES ${PROJECT_BINARY_DIR}/smlConfig.cmake ${PROJECT_BINARY_DIR}/smlConfigVersion.cmake
         DESTINATION ${SML_INSTALL_CMAKEDIR} COMPONENT sml_dev)
 
+# `cmake --build BUILD --target doc`: the reference from the Doxygen comments of
+# the public headers, in doc/reference (when Doxygen is installed).
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  set(SML_DOC_OUTPUT ${PROJECT_SOURCE_DIR}/doc/reference)
+  configure_file(doc/Doxyfile.in ${PROJECT_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(doc COMMAND ${DOXYGEN_EXECUTABLE} ${PROJECT_BINARY_DIR}/Doxyfile
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} COMMENT "Doxygen reference in doc/reference" VERBATIM)
+endif()
+
 if(SML_BUILD_DEMO)
   add_subdirectory(demo)
 endif()
