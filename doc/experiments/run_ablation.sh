@@ -29,10 +29,11 @@ METHODS=(
   "global|--prior global"
   "oracle|--prior local --normalization per-class --histograms-from gt"
   "oracle_per_cell|--prior local --normalization per-cell --histograms-from gt"
-  # diagnosis of the gravity baseline: its pairwise weights without its prior, and its prior with
-  # the pairwise weights of none and local (mu2 0.2, mu3 1.0)
+  # diagnosis of the gravity baseline: its pairwise weights without its prior, its prior with the
+  # pairwise weights of none and local (mu2 0.2, mu3 1.0), and per-cell local with gravity's weights
   "none_mu2_1|--prior none --mu2 1.0 --mu3 1.0"
   "gravity_mu2_02|--prior gravity --mu2 0.2 --mu3 1.0"
+  "local_per_cell_mu2_1|--prior local --normalization per-cell --mu2 1.0 --mu3 1.0"
 )
 # -----------------------------------------------------------------------------------------
 

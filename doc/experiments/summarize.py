@@ -36,7 +36,7 @@ TABLE2 = [("average", "accuracy"), ("average", "recall"), ("average", "f1"), ("a
 TABLE2_HEADER = ["avg acc", "avg rec", "avg F", "avg prec", "ovr acc", "ovr rec", "ovr F", "ovr prec", "IoU"]
 PRESET_ORDER = ["street", "fountain", "courtyard", "failure"]
 METHOD_ORDER = ["argmax", "coarse", "none", "local", "local_per_cell", "gravity", "global", "oracle",
-                "oracle_per_cell", "none_mu2_1", "gravity_mu2_02"]
+                "oracle_per_cell", "none_mu2_1", "gravity_mu2_02", "local_per_cell_mu2_1"]
 METHOD_LABEL = {
     "argmax": "argmax (summed likelihoods)",
     "coarse": "coarse labeling (E_data + E_smooth)",
@@ -49,6 +49,7 @@ METHOD_LABEL = {
     "oracle_per_cell": "oracle: local per-cell, gt histograms",
     "none_mu2_1": "diagnosis: none with gravity's mu2 1.0, mu3 1.0",
     "gravity_mu2_02": "diagnosis: gravity with mu2 0.2, mu3 1.0",
+    "local_per_cell_mu2_1": "diagnosis: local per-cell with mu2 1.0, mu3 1.0",
 }
 
 
@@ -196,7 +197,8 @@ def ablation(args):
     md.append("### Paired IoU differences (same scene), mean over seeds [min, max]\n")
     pairs = [("local", "none"), ("local", "gravity"), ("local", "global"), ("local_per_cell", "none"),
              ("local_per_cell", "local"), ("local_per_cell", "gravity"), ("local_per_cell", "global"),
-             ("none_mu2_1", "none"), ("gravity_mu2_02", "none"), ("local_per_cell", "gravity_mu2_02"), ("none", "argmax"), ("local", "argmax"), ("oracle", "local"),
+             ("none_mu2_1", "none"), ("gravity_mu2_02", "none"), ("local_per_cell", "gravity_mu2_02"),
+             ("local_per_cell_mu2_1", "gravity"), ("local_per_cell_mu2_1", "none_mu2_1"), ("none", "argmax"), ("local", "argmax"), ("oracle", "local"),
              ("oracle", "none"), ("oracle_per_cell", "none")]
     md.append("| difference | " + " | ".join(presets) + " |")
     md.append("|---|" + "---|" * len(presets))
