@@ -106,9 +106,9 @@ TEST_F(Labeling_street, mrf_with_the_local_prior_beats_argmax)
   expect_valid_labels(s->mrf.labels);
   const double argmax = s->mean_iou(s->argmax.labels), mrf = s->mean_iou(s->mrf.labels);
   RecordProperty("mrf_mean_iou", std::to_string(mrf));
-  // Measured on this scene: mrf 0.861 against argmax 0.491, a margin of 0.370
-  // (0.25 to 0.37 over seeds 1-5); pinned at half the margin of this scene.
-  EXPECT_GE(mrf - argmax, 0.18) << "mrf " << mrf << " argmax " << argmax;
+  // Measured on this scene: mrf 0.920 against argmax 0.491, a margin of 0.429
+  // (0.30 to 0.43 over seeds 1-5 with 6 views); pinned at half of it.
+  EXPECT_GE(mrf - argmax, 0.21) << "mrf " << mrf << " argmax " << argmax;
   EXPECT_LT(mrf, 0.99);  // not a trivial scene
 }
 
@@ -130,7 +130,7 @@ TEST_F(Labeling_street, every_prior_runs_and_returns_valid_labels)
     const double iou = s->mean_iou(r.labels);
     RecordProperty(std::string(sml::prior_name(prior)) + "_mean_iou", std::to_string(iou));
     // Every prior smooths the noisy argmax. Measured mean IoU: none 0.847,
-    // local 0.861, gravity 0.962, global 0.755 (argmax 0.491).
+    // local 0.920, gravity 0.962, global 0.755 (argmax 0.491).
     EXPECT_GT(iou, argmax + 0.1);
   }
 }
@@ -184,7 +184,7 @@ TEST_F(Labeling_street, histograms_from_ground_truth_run_as_an_oracle)
   expect_valid_labels(oracle.labels);
   EXPECT_GT(oracle.report.local.counted_faces, 0u);
   const double iou = s->mean_iou(oracle.labels);
-  RecordProperty("oracle_mean_iou", std::to_string(iou));  // measured 0.971
+  RecordProperty("oracle_mean_iou", std::to_string(iou));  // measured 0.938
   EXPECT_GT(iou, s->mean_iou(s->argmax.labels) + 0.1);
   // Without ground-truth faces the oracle is refused.
   EXPECT_THROW(sml::label_views(s->scene.mesh, s->scene.views, s->scene.classes, o), std::invalid_argument);
