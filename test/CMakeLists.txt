@@ -29,24 +29,21 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
   endif()
 endforeach()
 
-# The robustness tests run the real sml program.
-if(TARGET test_robustness AND TARGET sml_program)
-  add_dependencies(test_robustness sml_program)
-endif()
+# The robustness and program tests run the real sml program.
+foreach(_t test_robustness test_pipeline)
+  if(TARGET ${_t} AND TARGET sml_program)
+    add_dependencies(${_t} sml_program)
+  endif()
+endforeach()
+
+# The examples of demo/examples, run as tests.
+include(${CMAKE_CURRENT_SOURCE_DIR}/examples.cmake)
 
 # libFuzzer targets (clang only, opt-in).
 option(SML_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(SML_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   add_subdirectory(fuzz)
 endif()
-
-# The CGAL-API examples run on the committed tiny scene.
-foreach(_example label_polyhedron label_surface_mesh)
-  if(TARGET ${_example})
-    add_test(NAME example_${_example} COMMAND ${_example} ${SML_TEST_DATA_DIR}/tiny_scene)
-    set_tests_properties(example_${_example} PROPERTIES LABELS examples)
-  endif()
-endforeach()
 
 # The installed package, used by a separate project (test/consumer).
 add_test(NAME consumer_of_installed_package
