@@ -2,13 +2,16 @@
 // sml label --scene DIR --out DIR [--method mrf|argmax] [--prior local|none|gravity|global] ...
 #include "command.h"
 #include "progress.h"
+#include "memory_estimate.h"
 #include "report_json.h"
+#include "view_overlays.h"
 
 #include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 
 #include <fstream>
+#include <tbb/info.h>
 #include <iostream>
 
 namespace sml::cli {
@@ -53,7 +56,9 @@ Run add_label_command(CLI::App& app)
     std::vector<double> up{0.0, 0.0, 1.0};
     float hard_confidence = 0.9f;
     bool cull_back_faces = false;
+    bool overlays = false;
     std::vector<std::string> orientations;
+    std::string max_memory;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
@@ -87,6 +92,10 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::Range(0.0, 1.0))->capture_default_str();
   cmd->add_option("--visibility", a->backend, "Visibility backend")->check(CLI::IsMember({"rasterize", "ray-cast"}))->capture_default_str();
   cmd->add_flag("--cull-back-faces", a->cull_back_faces, "Facets facing away from a camera are not seen by it");
+  cmd->add_flag("--overlays", a->overlays,
+                "Write overlays/<stem>.png per view: likelihood argmax | labeled mesh | disagreement");
+  cmd->add_option("--max-memory", a->max_memory,
+                  "Refuse (exit 5) a job whose estimated peak exceeds this (e.g. 8G, 500M; default 80% of RAM)");
 
   return [a, config]() {
     Stopwatch total, clock;
@@ -96,6 +105,20 @@ Run add_label_command(CLI::App& app)
     Scene scene = read_scene(a->scene, read_options);
     for (const std::string& spec : a->orientations) apply_orientation_override(spec, scene.classes);
     const double load_seconds = clock.lap();
+    {
+      const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
+      const unsigned threads =
+        global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
+      const std::uint64_t need = estimate_label_peak_bytes(scene, threads);
+      if (limit > 0 && need > limit) {
+        std::cerr << "sml: error: " << scene.mesh_path.string() << ": this job needs about " << format_bytes(need)
+                  << " (" << scene.mesh.number_of_faces() << " faces, " << scene.views.size() << " views, "
+                  << threads << " in flight), more than --max-memory " << format_bytes(limit)
+                  << "; use fewer --threads, a smaller mesh or smaller likelihood images, or raise --max-memory"
+                  << std::endl;
+        return int(exit_out_of_memory);
+      }
+    }
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");
 
@@ -153,6 +176,9 @@ Run add_label_command(CLI::App& app)
                       result.posteriors);
     write_labeled_obj(a->out / "labeled.obj", scene.mesh, scene.origin, result.labels, scene.classes);
     write_face_labels(a->out / "labels.txt", result.labels);
+    const std::vector<std::filesystem::path> overlays =
+      a->overlays ? write_view_overlays(scene, result.labels, o.data.visibility, a->out)
+                  : std::vector<std::filesystem::path>();
     const double write_seconds = clock.lap();
 
     nlohmann::json report;
@@ -179,6 +205,10 @@ Run add_label_command(CLI::App& app)
                          {"labeled_obj", (a->out / "labeled.obj").string()},
                          {"labeled_mtl", (a->out / "labeled.mtl").string()},
                          {"labels", (a->out / "labels.txt").string()}};
+    if (a->overlays) {
+      report["outputs"]["overlays"] = nlohmann::json::array();
+      for (const std::filesystem::path& p : overlays) report["outputs"]["overlays"].push_back(p.string());
+    }
     write_json(a->out / "report.json", report);
     log("wrote " + (a->out / "labeled.ply").string() + " in " + std::to_string(total.seconds()) + " s total");
     return int(exit_ok);

@@ -372,3 +372,29 @@ TEST(Odd_input, ViewThatSeesNothingIsSkippedWithAWarning)
 }
 
 } // namespace
+
+namespace {
+
+TEST(Memory_limit, JobOverTheBoundFailsEarlyWithExitCode5)
+{
+  using namespace sml_test;
+  const fs::path dir = scratch_root() / "max_memory";
+  fs::create_directories(dir);
+  const Run_result r = run_sml("label --max-memory 8M --scene " + quote(base_scene()) + " --out " + quote(dir / "out"),
+                               dir / "err");
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("mesh.ply: this job needs about"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than --max-memory 8 MiB"), std::string::npos) << r.err;
+  EXPECT_TRUE(files_under(dir / "out").empty());
+  // The estimate of this 5k-face scene (~74 MiB with headroom) fits in 1G.
+  const Run_result ok = run_sml("--quiet label --max-memory 1G --scene " + quote(base_scene()) + " --out " +
+                                  quote(dir / "out"), dir / "err");
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  const Run_result bad = run_sml("label --max-memory 12Q --scene " + quote(base_scene()) + " --out " +
+                                   quote(dir / "bad"), dir / "err");
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--max-memory"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}
+
+} // namespace
