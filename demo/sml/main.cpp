@@ -69,6 +69,8 @@ int main(int argc, char** argv)
   add(&add_label_command);
   add(&add_evaluate_command);
   add(&add_demo_command);
+  add(&add_bench_command);
+  add(&add_render_command);
   // Global switches are accepted after the subcommand too.
   for (auto& c : commands) c.first->fallthrough();
 

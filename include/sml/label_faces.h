@@ -21,8 +21,10 @@
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/priors/global_normal_prior.h>
 #include <sml/priors/local_normal_prior.h>
+#include <sml/priors/robust_normal_prior.h>
 #include <sml/scene.h>
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,7 +32,8 @@
 namespace sml {
 
 enum class Labeling_method { mrf, argmax };
-enum class Prior_kind { local, none, gravity, global };
+/// `robust`: the local prior estimated robustly (robust_normal_prior.h, issue 7).
+enum class Prior_kind { local, none, gravity, global, robust };
 /// Where the local histograms come from: the coarse labeling (the method), or
 /// the ground-truth face labels (an oracle, for analysis only).
 enum class Histogram_source { coarse, ground_truth };
@@ -59,12 +62,18 @@ struct Labeling_options
   /// Floor of the normalised likelihood in \f$E_{data}\f$.
   float data_epsilon = 1e-4f;
   Local_prior_options local;
+  /// The robust knobs of Prior_kind::robust (its lattice and bins are `local`'s).
+  Robust_prior_options robust;
   Global_prior_options global;
   /// The "up" direction of the gravity prior (the opposite of gravity).
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   Histogram_source histograms_from = Histogram_source::coarse;
   Alpha_expansion_options solver;
   Data_term_options data;
+  /// Called at the end of each stage with its name ("visibility+data", "graph",
+  /// "coarse solve", "prior", "fine solve"), in that order; may be empty. Lets a
+  /// caller measure what the report's wall seconds do not hold (CPU time, memory).
+  std::function<void(const char* stage)> stage_done;
 };
 
 /// What a run did, for report.json.

@@ -20,13 +20,14 @@ const char* prior_name(Prior_kind prior)
   case Prior_kind::none: return "none";
   case Prior_kind::gravity: return "gravity";
   case Prior_kind::global: return "global";
+  case Prior_kind::robust: return "robust";
   }
   return "?";
 }
 
 bool parse_prior(const std::string& name, Prior_kind& prior)
 {
-  for (Prior_kind p : {Prior_kind::local, Prior_kind::none, Prior_kind::gravity, Prior_kind::global})
+  for (Prior_kind p : {Prior_kind::local, Prior_kind::none, Prior_kind::gravity, Prior_kind::global, Prior_kind::robust})
     if (name == prior_name(p)) {
       prior = p;
       return true;
@@ -40,6 +41,7 @@ Energy_weights default_energy_weights(Prior_kind prior)
   case Prior_kind::gravity: return {0.4, 1.0, 1.0};
   case Prior_kind::global: return {0.2, 0.4, 0.4};
   case Prior_kind::local:
+  case Prior_kind::robust:
   case Prior_kind::none: break;
   }
   return {0.2, 0.2, 1.0};
@@ -107,12 +109,13 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   auto t0 = clock::now();
   std::vector<int> coarse;
   const bool needs_coarse = (options.prior == Prior_kind::local && options.histograms_from == Histogram_source::coarse) ||
-                            options.prior == Prior_kind::global;
+                            options.prior == Prior_kind::global || options.prior == Prior_kind::robust;
   if (needs_coarse) {
     Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
     report.coarse = alpha_expansion(p, coarse, options.solver);
   }
   report.coarse_seconds = seconds_since(t0);
+  if (options.stage_done) options.stage_done("coarse solve");
 
   // The orientation prior.
   t0 = clock::now();
@@ -132,8 +135,13 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   }
   case Prior_kind::gravity: prior = gravity_prior(g.normals, class_orientations(classes), options.up); break;
   case Prior_kind::global: prior = global_normal_prior(g.normals, coarse, C, options.global); break;
+  case Prior_kind::robust:
+    prior = robust_normal_prior(g.normals, g.centroids, coarse, data_costs, C, options.local, options.robust, &report.local);
+    report.histogram_seconds = report.local.histogram_seconds;
+    break;
   }
   report.prior_seconds = seconds_since(t0);
+  if (options.stage_done) options.stage_done("prior");
 
   // Fine labeling: every term.
   t0 = clock::now();
@@ -144,6 +152,7 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   std::vector<int> labels = coarse;  // warm start from the coarse labeling when there is one
   report.fine = alpha_expansion(fine, labels, options.solver);
   report.fine_seconds = seconds_since(t0);
+  if (options.stage_done) options.stage_done("fine solve");
 
   // The terms of the final energy, unweighted.
   report.data_energy = report.prior_energy = report.disc_energy = report.smooth_energy = 0.0;
@@ -178,10 +187,12 @@ Scene_labeling label_views(const Mesh& mesh, const std::vector<View>& views, con
   report.unseen_faces = evidence.num_unseen();
   out.posteriors = class_posteriors(evidence);
   report.data_seconds = seconds_since(t0);
+  if (options.stage_done) options.stage_done("visibility+data");
 
   t0 = clock::now();
   const Face_geometry geometry = compute_face_geometry(mesh, visibility.triangles());
   report.graph_seconds = seconds_since(t0);
+  if (options.stage_done) options.stage_done("graph");
   report.faces = mesh.number_of_faces();
   report.edges = geometry.adjacency.size();
 

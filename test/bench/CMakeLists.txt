@@ -12,3 +12,14 @@ target_link_libraries(bench_alpha_expansion PRIVATE sml_mrf CLI11::CLI11)
 target_include_directories(bench_alpha_expansion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 add_test(NAME bench_alpha_expansion_20k COMMAND bench_alpha_expansion --faces 20000)
 set_tests_properties(bench_alpha_expansion_20k PROPERTIES LABELS bench)
+
+# sml bench: the label pipeline stage by stage on synthesized street scenes
+# (doc/performance.md); the smoke run uses three tiny sizes so that the ratios,
+# the scaling fit, the solver comparison and the `sml label` cross-check all run.
+if(TARGET sml_program)
+  add_test(NAME sml_bench_smoke
+    COMMAND sml_program --quiet bench --faces 5000,10000,20000 --views 2 --width 320 --height 240
+            --threads-list 1,2 --verify --cache ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-cache
+            --json ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-smoke.json)
+  set_tests_properties(sml_bench_smoke PROPERTIES LABELS bench TIMEOUT 600)
+endif()
