@@ -262,9 +262,31 @@ private:
     const int width = m_buffer.width;
     std::int32_t* face_row = m_buffer.face.data() + row0 * width;
     float* inv_depth_row = m_buffer.depth.data() + row0 * width;
+    // A wide box is scanned only over each row's span inside the triangle
+    // (where every edge function is >= 0, found by one division per edge):
+    // about half of a box is outside its triangle, and those pixels cost a
+    // mispredicted branch each. The per-pixel test stays, so the same pixels get
+    // the same values either way; narrow boxes skip the divisions.
+    const bool spans = col1 - col0 >= 8;
     for (std::int64_t r = row0; r <= row1; ++r, face_row += width, inv_depth_row += width) {
-      std::int64_t e0 = e_row[0], e1 = e_row[1], e2 = e_row[2];
-      for (std::int64_t c = col0; c <= col1; ++c, e0 += dx[0], e1 += dx[1], e2 += dx[2]) {
+      std::int64_t first = col0, last = col1;
+      if (spans) {
+        for (int k = 0; k < 3; ++k) {
+          const std::int64_t e = e_row[k], step = dx[k];
+          if (step > 0) {
+            if (e < 0) first = std::max(first, col0 + (-e + step - 1) / step);
+          } else if (step < 0) {
+            if (e < 0) { last = first - 1; break; }
+            last = std::min(last, col0 + e / -step);
+          } else if (e < 0) {
+            last = first - 1;
+            break;
+          }
+        }
+      }
+      std::int64_t e0 = e_row[0] + (first - col0) * dx[0], e1 = e_row[1] + (first - col0) * dx[1],
+                   e2 = e_row[2] + (first - col0) * dx[2];
+      for (std::int64_t c = first; c <= last; ++c, e0 += dx[0], e1 += dx[1], e2 += dx[2]) {
         if ((e0 | e1 | e2) < 0) continue;
         const float inv_z = float(double(e0) * weight[0] + double(e1) * weight[1] + double(e2) * weight[2] + offset);
         if (inv_z > inv_depth_row[c]) {
