@@ -7,6 +7,7 @@
 #include <sml/io/internal/triangle_soup_check.h>
 
 #include "io/mesh_soup.h"
+#include "io/text_parsing.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -14,6 +15,8 @@
 
 #include <cctype>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 
 namespace sml {
 
@@ -39,6 +42,38 @@ struct Repair_visitor : PMP::Default_orientation_visitor
   void polygon_orientation_reversed(std::size_t) { ++report->reversed_faces; }
 };
 
+// CGAL 5.5's PLY reader indexes the last element for every "property" line
+// (m_elements.back() on an empty vector when no "element" line came first:
+// a crash found by test/fuzz/fuzz_mesh). The header is checked here first,
+// which also gives line numbers in the messages.
+void check_ply_header(const std::filesystem::path& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t number = 0;
+  bool element = false;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string keyword;
+    words >> keyword;
+    if (number == 1) {
+      if (keyword != "ply") throw Input_error(path, 1, "expected 'ply', the PLY magic line");
+      continue;
+    }
+    if (keyword == "end_header") return;
+    if (keyword == "element") element = true;
+    else if (keyword == "property") {
+      if (!element) throw Input_error(path, number, "'property' before any 'element' line");
+    } else if (keyword != "format" && keyword != "comment" && keyword != "obj_info" && !keyword.empty())
+      throw Input_error(path, number, "unknown PLY header keyword " + internal::quoted(keyword) +
+                                        ", expected format, comment, element, property or end_header");
+  }
+  if (number == 0) throw Input_error(path, "empty file, expected a PLY mesh");
+  throw Input_error(path, number, "the PLY header has no 'end_header' line");
+}
+
 } // namespace
 
 void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
@@ -49,6 +84,7 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   if (ext != ".ply" && ext != ".off" && ext != ".obj")
     throw Input_error(path, "unknown mesh format " + ext + ", expected .ply, .off or .obj");
 
+  if (ext == ".ply") check_ply_header(path);
   std::vector<std::vector<std::size_t>> polygons;
   soup.points.clear();
   if (!CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false)))

@@ -182,6 +182,13 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "two.off"); }, {"two.off", "face 0", "expected at least 3"});
   write_text(dir / "garbage.off", "OFF\n3 1 0\n0 0 zero\n1 0 0\n1 1 0\n3 0 1 2\n");
   expect_input_error([&] { read_mesh(dir / "garbage.off"); }, {"garbage.off", "cannot be read"});
+  // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
+  write_text(dir / "noelement.ply", "ply\nformat ascii 1.0\neleme444nt vertex 3\nproperty float x\nend_header\n");
+  expect_input_error([&] { read_mesh(dir / "noelement.ply"); }, {"noelement.ply:3", "unknown PLY header keyword"});
+  write_text(dir / "early.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n");
+  expect_input_error([&] { read_mesh(dir / "early.ply"); }, {"early.ply:3", "'property' before any 'element'"});
+  write_text(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n");
+  expect_input_error([&] { read_mesh(dir / "noend.ply"); }, {"noend.ply", "no 'end_header'"});
   write_text(dir / "m.stl", "solid\n");
   expect_input_error([&] { read_mesh(dir / "m.stl"); }, {"m.stl", "unknown mesh format"});
   expect_input_error([&] { read_mesh(dir / "none.ply"); }, {"none.ply", "missing"});

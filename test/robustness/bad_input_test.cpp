@@ -89,7 +89,7 @@ const std::vector<Bad_input>& bad_inputs()
     {"mesh_missing", [](const fs::path& s, fs::path&) { fs::remove(s / "mesh.ply"); }, 3,
      {"scene", "no mesh: expected mesh.ply, mesh.off or mesh.obj"}},
     {"mesh_empty_file", [](const fs::path& s, fs::path&) { write_file(s / "mesh.ply", ""); }, 3,
-     {"mesh.ply", "cannot be read as a ply"}},
+     {"mesh.ply", "empty file, expected a PLY mesh"}},
     {"mesh_no_faces",
      [](const fs::path& s, fs::path&) {
        write_file(s / "mesh.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
@@ -97,6 +97,11 @@ const std::vector<Bad_input>& bad_inputs()
                                   "end_header\n0 0 0\n1 0 0\n0 1 0\n");
      },
      3, {"mesh.ply", "no vertices or no faces"}},
+    {"mesh_property_before_element",
+     [](const fs::path& s, fs::path&) {
+       replace_in_file(s / "mesh.ply", "element vertex", "elem3nt vertex");
+     },
+     3, {"mesh.ply:4", "unknown PLY header keyword 'elem3nt'"}},
     {"mesh_truncated_binary_body",
      [](const fs::path& s, fs::path&) {
        std::string bytes = read_file(s / "mesh.ply");
