@@ -20,6 +20,9 @@ std::string scalar_text(const nlohmann::json& v, const std::string& key)
 
 std::vector<CLI::ConfigItem> Json_config::from_config(std::istream& input) const
 {
+  // CLI11 reads the file after the command line, so the --config option already holds its name.
+  const CLI::Option* config = m_app->get_config_ptr();
+  const std::string file = config && config->count() > 0 ? config->as<std::string>() : std::string("the config file");
   nlohmann::json j;
   try {
     input >> j;
@@ -28,12 +31,24 @@ std::vector<CLI::ConfigItem> Json_config::from_config(std::istream& input) const
   }
   if (!j.is_object()) throw CLI::ConversionError("--config: expected a JSON object of option names and values");
   std::vector<std::string> parents;
-  for (const CLI::App* sub : m_app->get_subcommands()) parents = {sub->get_name()};
+  const CLI::App* command = nullptr;
+  for (const CLI::App* sub : m_app->get_subcommands()) {
+    parents = {sub->get_name()};
+    command = sub;
+  }
   std::vector<CLI::ConfigItem> items;
   for (const auto& [key, value] : j.items()) {
     CLI::ConfigItem item;
     item.name = key;
-    if (m_app->get_option_no_throw("--" + key) == nullptr) item.parents = parents;
+    // A misspelt key would otherwise be dropped silently and its default used:
+    // an unknown key is a usage error (exit 2) naming the key and the file.
+    if (m_app->get_option_no_throw("--" + key) == nullptr) {
+      if (command == nullptr || command->get_option_no_throw("--" + key) == nullptr)
+        throw CLI::ConfigError(file + ": unknown key '" + key + "': not an option of sml" +
+                               (command ? " " + command->get_name() : std::string()) +
+                               " (keys are the long option names without dashes)");
+      item.parents = parents;
+    }
     if (value.is_array())
       for (const auto& v : value) item.inputs.push_back(scalar_text(v, key));
     else

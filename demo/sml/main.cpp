@@ -70,6 +70,7 @@ int main(int argc, char** argv)
   add(&add_evaluate_command);
   add(&add_demo_command);
   add(&add_bench_command);
+  add(&add_render_command);
   // Global switches are accepted after the subcommand too.
   for (auto& c : commands) c.first->fallthrough();
 

@@ -6,6 +6,7 @@
 #include <sml/io/scene_io.h>
 
 #include "evaluation/view_comparison.h"
+#include <sml/internal/label_pictures.h>
 
 #include <opencv2/imgcodecs.hpp>
 #include <tbb/blocked_range.h>
@@ -69,21 +70,7 @@ Camera read_ground_truth(const View& view, int C, std::vector<std::uint8_t>& gt)
 
 void write_panels(const std::filesystem::path& path, const cv::Mat& panels)
 {
-  std::error_code ec;
-  std::filesystem::create_directories(path.parent_path(), ec);
-  if (ec) throw Output_error(path.parent_path().string() + ": cannot be created: " + ec.message());
-  write_through_temporary(path, [&](const std::filesystem::path& tmp) {
-    try {
-      // The pictures are flat colour regions: zlib's run-length strategy is
-      // both faster and smaller than the default one (measured on a
-      // 4800x1200 street picture: 0.26 s / 192 kB against 0.43 s / 252 kB at
-      // level 1), and a 12 MP view makes a 36 MP picture.
-      return cv::imwrite(tmp.string(), panels,
-                         {cv::IMWRITE_PNG_COMPRESSION, 1, cv::IMWRITE_PNG_STRATEGY, cv::IMWRITE_PNG_STRATEGY_RLE});
-    } catch (const cv::Exception&) {
-      return false;
-    }
-  });
+  internal::write_picture_png(path, panels);
 }
 
 } // namespace

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "evaluation/view_comparison.h"
 
+#include <sml/internal/label_pictures.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -9,13 +11,6 @@
 namespace sml {
 namespace internal {
 namespace {
-
-// Colours of the pictures, BGR.
-const cv::Vec3b black(0, 0, 0);
-const cv::Vec3b unlabeled_grey(128, 128, 128);  // a face labeled -1, in the prediction panel
-const cv::Vec3b void_grey(96, 96, 96);          // a rendered pixel whose gt is void, in the error panel
-const cv::Vec3b correct_green(0, 200, 0);
-const cv::Vec3b wrong_red(0, 0, 230);
 
 // Rows per block of the parallel loop: large enough that a block's private
 // confusion matrix costs nothing, small enough to balance two threads on one view.
@@ -43,8 +38,7 @@ void compare_view(int width, int height, const std::uint8_t* gt, const std::int3
 {
   const int C = int(colours.size());
   const std::size_t stride = std::size_t(C) + 1;
-  std::vector<cv::Vec3b> bgr(colours.size());
-  for (std::size_t c = 0; c < colours.size(); ++c) bgr[c] = cv::Vec3b(colours[c][2], colours[c][1], colours[c][0]);
+  const std::vector<cv::Vec3b> bgr = class_colours_bgr(colours);
   if (panels) panels->create(height, 3 * width, CV_8UC3);
 
   const int num_blocks = (height + rows_per_block - 1) / rows_per_block;
@@ -68,9 +62,9 @@ void compare_view(int width, int height, const std::uint8_t* gt, const std::int3
           else
             ++k.cells[std::size_t(g) * stride + (p < 0 ? std::size_t(C) : std::size_t(p))];
           if (out) {
-            out[x] = g == 255 ? black : bgr[std::size_t(g)];
-            out[width + x] = p == -2 ? black : p == -1 ? unlabeled_grey : bgr[std::size_t(p)];
-            out[2 * width + x] = p == -2 ? black : g == 255 ? void_grey : g == p ? correct_green : wrong_red;
+            out[x] = g == 255 ? picture_black : bgr[std::size_t(g)];
+            out[width + x] = p == -2 ? picture_black : p == -1 ? unlabeled_grey : bgr[std::size_t(p)];
+            out[2 * width + x] = p == -2 ? picture_black : g == 255 ? void_grey : g == p ? correct_green : wrong_red;
           }
         }
       }
