@@ -231,7 +231,8 @@ TEST_F(Sml_render, config_with_every_parameter_is_used_and_echoed_in_the_report)
                                  {"azimuth-bins", 12},       {"inclination-bins", 6},     {"normalization", "per-class"},
                                  {"histograms-from", "coarse"}, {"orientation", {"wall=horizontal"}},
                                  {"up", {0.0, 0.0, 1.0}},    {"max-sweeps", 3},           {"tolerance", 1e-4},
-                                 {"hard-confidence", 0.8},   {"visibility", "ray-cast"},  {"cull-back-faces", true}};
+                                 {"hard-confidence", 0.8},   {"visibility", "ray-cast"},  {"cull-back-faces", true},
+                                 {"overlays", true},         {"max-memory", "64G"}};
   const fs::path file = m_dir.path() / "params.json";
   write_text(file, config.dump(2));
   const fs::path out = m_dir.path() / "out";
@@ -259,6 +260,7 @@ TEST_F(Sml_render, config_with_every_parameter_is_used_and_echoed_in_the_report)
   EXPECT_NEAR(p["hard_confidence"].get<double>(), 0.8, 1e-6);
   EXPECT_EQ(p["visibility"], "ray-cast");
   EXPECT_EQ(p["cull_back_faces"], true);
+  EXPECT_EQ(report["outputs"]["overlays"].size(), 3u);
 }
 
 TEST_F(Sml_render, config_with_an_unknown_key_exits_2_naming_the_key_and_the_file)
