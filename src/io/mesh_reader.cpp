@@ -52,6 +52,7 @@ void check_ply_header(const std::filesystem::path& path)
   std::string line;
   std::size_t number = 0;
   bool element = false;
+  std::string current; // the element being declared
   while (std::getline(in, line)) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -63,9 +64,31 @@ void check_ply_header(const std::filesystem::path& path)
       continue;
     }
     if (keyword == "end_header") return;
-    if (keyword == "element") element = true;
-    else if (keyword == "property") {
+    if (keyword == "element") {
+      element = true;
+      words >> current;
+    } else if (keyword == "property") {
       if (!element) throw Input_error(path, number, "'property' before any 'element' line");
+      // CGAL 5.5 dereferences a failed cast when a property has an unknown type
+      // or x, y, z are integers (second crash found by fuzz_mesh): require the
+      // PLY types, and floating-point vertex coordinates.
+      std::vector<std::string> tok;
+      for (std::string w; words >> w;) tok.push_back(w);
+      auto scalar = [](const std::string& t) {
+        static const char* types[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
+                                      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+        for (const char* k : types)
+          if (t == k) return true;
+        return false;
+      };
+      const bool ok = (tok.size() == 2 && scalar(tok[0])) ||
+                      (tok.size() == 4 && tok[0] == "list" && scalar(tok[1]) && scalar(tok[2]));
+      if (!ok)
+        throw Input_error(path, number, "expected 'property <type> <name>' or 'property list <type> <type> <name>' "
+                                        "with PLY types (char .. double, int8 .. float64)");
+      if (current == "vertex" && tok.size() == 2 && (tok[1] == "x" || tok[1] == "y" || tok[1] == "z") &&
+          tok[0] != "float" && tok[0] != "double" && tok[0] != "float32" && tok[0] != "float64")
+        throw Input_error(path, number, "field " + tok[1] + ": type " + tok[0] + ", expected float or double");
     } else if (keyword != "format" && keyword != "comment" && keyword != "obj_info" && !keyword.empty())
       throw Input_error(path, number, "unknown PLY header keyword " + internal::quoted(keyword) +
                                         ", expected format, comment, element, property or end_header");

@@ -187,6 +187,10 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "noelement.ply"); }, {"noelement.ply:3", "unknown PLY header keyword"});
   write_text(dir / "early.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n");
   expect_input_error([&] { read_mesh(dir / "early.ply"); }, {"early.ply:3", "'property' before any 'element'"});
+  write_text(dir / "inttype.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty int32 x\nend_header\n0\n");
+  expect_input_error([&] { read_mesh(dir / "inttype.ply"); }, {"inttype.ply:4", "field x: type int32"});
+  write_text(dir / "badprop.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty flo\nend_header\n0\n");
+  expect_input_error([&] { read_mesh(dir / "badprop.ply"); }, {"badprop.ply:4", "expected 'property <type> <name>'"});
   write_text(dir / "noend.ply", "ply\nformat ascii 1.0\nelement vertex 1\n");
   expect_input_error([&] { read_mesh(dir / "noend.ply"); }, {"noend.ply", "no 'end_header'"});
   write_text(dir / "m.stl", "solid\n");
