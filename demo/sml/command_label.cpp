@@ -59,6 +59,9 @@ Run add_label_command(CLI::App& app)
     bool overlays = false;
     std::vector<std::string> orientations;
     std::string max_memory;
+    Robust_prior_options robust;
+    std::string robust_agreement = Robust_prior_options().require_agreement ? "on" : "off";
+    std::string robust_multiscale = Robust_prior_options().multiscale ? "on" : "off";
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
@@ -70,7 +73,19 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
     ->check(CLI::IsMember({"mrf", "argmax"}))->capture_default_str();
   cmd->add_option("--prior", a->prior, "Orientation prior")
-    ->check(CLI::IsMember({"local", "none", "gravity", "global"}))->capture_default_str();
+    ->check(CLI::IsMember({"local", "none", "gravity", "global", "robust"}))->capture_default_str();
+  cmd->add_option("--robust-confidence", a->robust.confidence_exponent,
+                  "Robust prior: exponent of the data-term posterior margin in a facet's weight (0 = every facet 1)")
+    ->check(CLI::Range(0.0, 16.0))->capture_default_str();
+  cmd->add_option("--robust-agreement", a->robust_agreement,
+                  "Robust prior: on = leave out facets whose coarse label is not their data argmin")
+    ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
+  cmd->add_option("--robust-pseudo-count", a->robust.pseudo_count,
+                  "Robust prior: shrinkage of a cell's histograms towards larger cells, in facets (0 = none)")
+    ->check(CLI::Range(0.0, 1e9))->capture_default_str();
+  cmd->add_option("--robust-multiscale", a->robust_multiscale,
+                  "Robust prior: on = blend through cells of 2, 4, ... times the edge; off = the cell and the scene")
+    ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   cmd->add_option("--mu1", a->mu1, "Weight of the prior (default: per prior, see the manual)");
   cmd->add_option("--mu2", a->mu2, "Weight of the discontinuity term");
   cmd->add_option("--mu3", a->mu3, "Weight of the Potts smoothness term");
@@ -132,6 +147,9 @@ Run add_label_command(CLI::App& app)
     if (a->cell_fraction) o.local.cell_fraction = *a->cell_fraction;
     o.local.azimuth_bins = a->azimuth_bins;
     o.local.inclination_bins = a->inclination_bins;
+    o.robust = a->robust;
+    o.robust.require_agreement = a->robust_agreement == "on";
+    o.robust.multiscale = a->robust_multiscale == "on";
     o.local.normalization = a->normalization == "per-cell" ? Histogram_normalization::per_cell
                                                            : Histogram_normalization::per_class;
     o.histograms_from = a->histograms_from == "gt" ? Histogram_source::ground_truth : Histogram_source::coarse;

@@ -35,6 +35,11 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
                 {"inclination_bins", o.local.inclination_bins},
                 {"normalization", o.local.normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class"},
                 {"epsilon", o.local.epsilon}};
+  if (o.prior == Prior_kind::robust)
+    j["robust"] = {{"confidence_exponent", o.robust.confidence_exponent},
+                   {"require_agreement", o.robust.require_agreement},
+                   {"pseudo_count", o.robust.pseudo_count},
+                   {"multiscale", o.robust.multiscale}};
   j["histograms_from"] = o.histograms_from == Histogram_source::coarse ? "coarse" : "gt";
   j["up"] = {o.up.x(), o.up.y(), o.up.z()};
   j["max_sweeps"] = o.solver.max_sweeps;

@@ -21,6 +21,7 @@
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/priors/global_normal_prior.h>
 #include <sml/priors/local_normal_prior.h>
+#include <sml/priors/robust_normal_prior.h>
 #include <sml/scene.h>
 
 #include <functional>
@@ -31,7 +32,8 @@
 namespace sml {
 
 enum class Labeling_method { mrf, argmax };
-enum class Prior_kind { local, none, gravity, global };
+/// `robust`: the local prior estimated robustly (robust_normal_prior.h, issue 7).
+enum class Prior_kind { local, none, gravity, global, robust };
 /// Where the local histograms come from: the coarse labeling (the method), or
 /// the ground-truth face labels (an oracle, for analysis only).
 enum class Histogram_source { coarse, ground_truth };
@@ -60,6 +62,8 @@ struct Labeling_options
   /// Floor of the normalised likelihood in \f$E_{data}\f$.
   float data_epsilon = 1e-4f;
   Local_prior_options local;
+  /// The robust knobs of Prior_kind::robust (its lattice and bins are `local`'s).
+  Robust_prior_options robust;
   Global_prior_options global;
   /// The "up" direction of the gravity prior (the opposite of gravity).
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();

@@ -20,13 +20,14 @@ const char* prior_name(Prior_kind prior)
   case Prior_kind::none: return "none";
   case Prior_kind::gravity: return "gravity";
   case Prior_kind::global: return "global";
+  case Prior_kind::robust: return "robust";
   }
   return "?";
 }
 
 bool parse_prior(const std::string& name, Prior_kind& prior)
 {
-  for (Prior_kind p : {Prior_kind::local, Prior_kind::none, Prior_kind::gravity, Prior_kind::global})
+  for (Prior_kind p : {Prior_kind::local, Prior_kind::none, Prior_kind::gravity, Prior_kind::global, Prior_kind::robust})
     if (name == prior_name(p)) {
       prior = p;
       return true;
@@ -40,6 +41,7 @@ Energy_weights default_energy_weights(Prior_kind prior)
   case Prior_kind::gravity: return {0.4, 1.0, 1.0};
   case Prior_kind::global: return {0.2, 0.4, 0.4};
   case Prior_kind::local:
+  case Prior_kind::robust:
   case Prior_kind::none: break;
   }
   return {0.2, 0.2, 1.0};
@@ -107,7 +109,7 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   auto t0 = clock::now();
   std::vector<int> coarse;
   const bool needs_coarse = (options.prior == Prior_kind::local && options.histograms_from == Histogram_source::coarse) ||
-                            options.prior == Prior_kind::global;
+                            options.prior == Prior_kind::global || options.prior == Prior_kind::robust;
   if (needs_coarse) {
     Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
     report.coarse = alpha_expansion(p, coarse, options.solver);
@@ -133,6 +135,10 @@ std::vector<int> label_from_data_costs(const Face_geometry& g, const std::vector
   }
   case Prior_kind::gravity: prior = gravity_prior(g.normals, class_orientations(classes), options.up); break;
   case Prior_kind::global: prior = global_normal_prior(g.normals, coarse, C, options.global); break;
+  case Prior_kind::robust:
+    prior = robust_normal_prior(g.normals, g.centroids, coarse, data_costs, C, options.local, options.robust, &report.local);
+    report.histogram_seconds = report.local.histogram_seconds;
+    break;
   }
   report.prior_seconds = seconds_since(t0);
   if (options.stage_done) options.stage_done("prior");
