@@ -17,6 +17,7 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 namespace sml {
 
@@ -110,7 +111,14 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   if (ext == ".ply") check_ply_header(path);
   std::vector<std::vector<std::size_t>> polygons;
   soup.points.clear();
-  if (!CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false)))
+  bool read = false;
+  try {
+    read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false));
+  } catch (const std::length_error&) {
+    // CGAL resizes to the header's element counts: an absurd count (third fuzz_mesh finding) is bad input.
+    throw Input_error(path, "an element count in the header is too large (corrupted header)");
+  }
+  if (!read)
     throw Input_error(path, "cannot be read as a " + ext.substr(1) +
                               " polygon mesh (CGAL's reader failed: malformed or truncated file, "
                               "or a coordinate that is not a finite number)");
