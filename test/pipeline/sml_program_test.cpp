@@ -4,6 +4,7 @@
 // an output that cannot be written (4), --method argmax and --version.
 // Needs the program built first: add_dependencies(test_pipeline sml_program).
 #include "io/io_test_util.h"
+#include "sml_program_runner.h"
 
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
@@ -22,27 +23,9 @@ namespace fs = std::filesystem;
 using sml_test::read_text;
 using sml_test::write_text;
 
-const fs::path sml_program = fs::path(SML_BINARY_DIR) / "demo" / "sml";
-
-struct Run_result
-{
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr together
-};
-
-Run_result run_sml(const std::string& arguments, const fs::path& scratch)
-{
-  const fs::path log = scratch / "sml.log";
-  const std::string command = "'" + sml_program.string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
-  const int status = std::system(command.c_str());
-  Run_result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = read_text(log);
-  fs::remove(log);
-  return r;
-}
-
-std::string quoted(const fs::path& p) { return "'" + p.string() + "'"; }
+using sml_test::quoted;
+using sml_test::run_sml;
+using sml_test::Run_result;
 
 /// Temporary files of Atomic_output_file are hidden siblings: ".<stem>.tmp<pid>_<n><ext>".
 std::vector<std::string> temporary_files(const fs::path& dir)
@@ -60,7 +43,7 @@ class Sml_program : public ::testing::Test
 protected:
   static void SetUpTestSuite()
   {
-    ASSERT_TRUE(fs::exists(sml_program)) << sml_program << " is not built (target sml_program)";
+    ASSERT_TRUE(fs::exists(sml_test::sml_program())) << sml_test::sml_program() << " is not built (target sml_program)";
     root = new fs::path(fs::path(SML_BINARY_DIR) / "test_pipeline_scratch" / ("program." + std::to_string(::getpid())));
     fs::remove_all(*root);
     fs::create_directories(*root);

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_TEST_SML_PROGRAM_RUNNER_H
+#define SML_TEST_SML_PROGRAM_RUNNER_H
+
+// Runs the built sml program from a test, as a user's script would.
+// The test executable must depend on it: add_dependencies(test_X sml_program).
+
+#include "io/io_test_util.h"
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace sml_test {
+
+inline const std::filesystem::path& sml_program()
+{
+  static const std::filesystem::path path = std::filesystem::path(SML_BINARY_DIR) / "demo" / "sml";
+  return path;
+}
+
+struct Run_result
+{
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Runs `sml <arguments>` (already shell-quoted); the output goes through a log file in `scratch`.
+inline Run_result run_sml(const std::string& arguments, const std::filesystem::path& scratch)
+{
+  const std::filesystem::path log = scratch / "sml.log";
+  const std::string command = "'" + sml_program().string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
+  const int status = std::system(command.c_str());
+  Run_result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = read_text(log);
+  std::filesystem::remove(log);
+  return r;
+}
+
+inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+} // namespace sml_test
+
+#endif // SML_TEST_SML_PROGRAM_RUNNER_H
