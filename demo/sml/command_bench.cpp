@@ -414,14 +414,13 @@ Run add_bench_command(CLI::App& app)
       }
       if (a->verify) {
         const std::filesystem::path out = cache / (stem + ".label");
-        // sml label's own default normalization differs from the library's (per-class vs per_cell).
-        const Child_usage c = run_child({exe, "--quiet", "label", "--scene", scene.string(), "--out", out.string(),
-                                         "--normalization", "per-cell"},
+        // sml label with its defaults must give the library defaults' labels.
+        const Child_usage c = run_child({exe, "--quiet", "label", "--scene", scene.string(), "--out", out.string()},
                                         cache / (stem + ".label.log"));
         const bool same = c.exit_code == 0 &&
                           read_text(out / "labels.txt") == read_text(cache / (stem + ".out") / "labels.txt");
         std::fflush(stdout);
-        std::printf("verify %s: sml label --normalization per-cell %.2f s, %.0f MiB, labels %s\n", stem.c_str(), c.wall, c.max_rss_mib,
+        std::printf("verify %s: sml label %.2f s, %.0f MiB, labels %s\n", stem.c_str(), c.wall, c.max_rss_mib,
                     same ? "identical" : "DIFFERENT");
         if (!same) throw Output_error("sml label and sml bench disagree on " + stem);
       }
