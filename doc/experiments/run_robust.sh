@@ -17,17 +17,17 @@ VIEWS="${VIEWS:-10}"
 WIDTH="${WIDTH:-800}"
 HEIGHT="${HEIGHT:-600}"
 THREADS="${THREADS:-2}"
-# name | sml label options (mu1..mu3: the local prior's, the paper's tuning, for every variant)
+# name | sml label options; the defaults are confidence 2, agreement off, pseudo-count 20, multiscale on
+# (mu1..mu3: the local prior's, the paper's tuning, for every variant but robust_mu2_1)
 METHODS=(
   "robust|--prior robust"
-  "robust_weights_only|--prior robust --robust-pseudo-count 0"
-  "robust_shrink_only|--prior robust --robust-confidence 0"
-  "robust_agreement|--prior robust --robust-agreement on"
-  "robust_scene_only|--prior robust --robust-multiscale off"
-  "robust_conf2|--prior robust --robust-confidence 2"
+  "robust_conf1|--prior robust --robust-confidence 1"
+  "robust_conf0|--prior robust --robust-confidence 0"
+  "robust_tau0|--prior robust --robust-pseudo-count 0"
   "robust_tau100|--prior robust --robust-pseudo-count 100"
+  "robust_scene_only|--prior robust --robust-multiscale off"
+  "robust_agreement|--prior robust --robust-agreement on"
   "robust_1x1|--prior robust --azimuth-bins 1 --inclination-bins 1"
-  "robust_conf2_agreement|--prior robust --robust-confidence 2 --robust-agreement on"
   "robust_mu2_1|--prior robust --mu2 1.0 --mu3 1.0"
 )
 BASELINES="none local_per_cell global gravity oracle local_per_cell_mu2_1"

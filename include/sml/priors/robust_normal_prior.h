@@ -38,8 +38,10 @@ namespace sml {
 struct Robust_prior_options
 {
   /// Exponent of the posterior margin in the facet weight; 0 counts every
-  /// facet 1 (the paper's counts, unseen facets included).
-  double confidence_exponent = 1.0;
+  /// facet 1 (the paper's counts, unseen facets included). Default 2: against
+  /// 1 it gains 0.003-0.007 mean IoU on three presets of four and loses 0.002
+  /// on street (doc/results.md, "Beyond the paper").
+  double confidence_exponent = 2.0;
   /// Leave out the facets whose coarse label differs from their data argmin.
   bool require_agreement = false;
   /// Shrinkage strength tau, in facets of mean weight; 0 = no blending (the
