@@ -20,7 +20,7 @@ Run add_demo_command(CLI::App& app)
   a->views = 8;
   a->width = 800;
   a->height = 600;
-  CLI::App* cmd = app.add_subcommand("demo", "Synthesize the default scene, label it (mrf, local prior) and evaluate");
+  CLI::App* cmd = app.add_subcommand("demo", "Synthesize the default scene, label it (mrf, default prior) and evaluate");
   cmd->add_option("--out", a->out, "Output folder (scene/, labels/, eval/)")->required();
   add_synth_options(*cmd, *a);
   return [a]() {
@@ -45,7 +45,7 @@ Run add_demo_command(CLI::App& app)
     report["parameters"] = labeling_options_json(o, result.report);
     report["result"] = labeling_report_json(result.report);
     write_json(label_dir / "report.json", report);
-    log("2/3 labeled with the local prior: energy " + std::to_string(result.report.fine.energy) + " (" +
+    log(std::string("2/3 labeled with the ") + prior_name(o.prior) + " prior: energy " + std::to_string(result.report.fine.energy) + " (" +
         std::to_string(clock.lap()) + " s)");
 
     Evaluation_options eo;

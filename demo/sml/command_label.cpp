@@ -45,7 +45,7 @@ Run add_label_command(CLI::App& app)
   struct Args
   {
     std::filesystem::path scene, out, cameras;
-    std::string method = "mrf", prior = "local", backend = "rasterize";
+    std::string method = "mrf", prior = prior_name(Labeling_options().prior), backend = "rasterize";
     // The library's default, so that `sml label` and label_scene() agree.
     std::string normalization =
       Local_prior_options().normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class";

@@ -116,7 +116,8 @@ TEST_F(Labeling_street, every_prior_runs_and_returns_valid_labels)
 {
   const double argmax = s->mean_iou(s->argmax.labels);
   for (sml::Prior_kind prior :
-       {sml::Prior_kind::none, sml::Prior_kind::local, sml::Prior_kind::gravity, sml::Prior_kind::global}) {
+       {sml::Prior_kind::none, sml::Prior_kind::local, sml::Prior_kind::gravity, sml::Prior_kind::global,
+        sml::Prior_kind::robust}) {
     SCOPED_TRACE(sml::prior_name(prior));
     sml::Labeling_options o;
     o.prior = prior;
@@ -161,6 +162,7 @@ TEST_F(Labeling_street, energies_decrease_and_beat_the_argmax_labels_on_the_same
   coarse.weights = sml::potts_edge_weights(g.adjacency, g.normals, 0.0, o.coarse_smoothness);
   std::vector<int> coarse_labels;
   sml::alpha_expansion(coarse, coarse_labels, o.solver);
+  ASSERT_EQ(o.prior, sml::Prior_kind::local);  // the default: the paper's local histograms
   const std::vector<float> prior = sml::local_normal_prior(g.normals, g.centroids, coarse_labels, C, o.local);
   sml::Potts_problem fine = coarse;
   for (std::size_t i = 0; i < fine.unary.size(); ++i) fine.unary[i] = costs[i] + float(r.weights.mu1) * prior[i];
@@ -179,6 +181,7 @@ TEST_F(Labeling_street, energies_decrease_and_beat_the_argmax_labels_on_the_same
 TEST_F(Labeling_street, histograms_from_ground_truth_run_as_an_oracle)
 {
   sml::Labeling_options o;
+  o.prior = sml::Prior_kind::local;  // the oracle is the paper's prior with ground-truth histograms
   o.histograms_from = sml::Histogram_source::ground_truth;
   const sml::Scene_labeling oracle = sml::label_scene(s->scene, o);
   expect_valid_labels(oracle.labels);

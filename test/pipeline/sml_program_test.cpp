@@ -84,7 +84,7 @@ TEST_F(Sml_program, synth_label_evaluate_write_the_outputs_and_exit_0)
   EXPECT_EQ(report["inputs"]["views"].get<std::size_t>(), 3u);
   ASSERT_TRUE(report.contains("parameters"));
   EXPECT_EQ(report["parameters"]["method"], "mrf");
-  EXPECT_EQ(report["parameters"]["prior"], "local");
+  EXPECT_EQ(report["parameters"]["prior"], sml::prior_name(sml::Labeling_options().prior));
   EXPECT_DOUBLE_EQ(report["parameters"]["mu1"].get<double>(), 0.2);
   ASSERT_TRUE(report.contains("seconds"));
   for (const char* stage : {"load", "data_term", "graph", "coarse", "prior", "histograms", "fine", "write", "total"}) {
