@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace sml_test {
 
@@ -41,6 +42,15 @@ inline Run_result run_sml(const std::string& arguments, const std::filesystem::p
 }
 
 inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+/// Temporary files of Atomic_output_file left below `dir` (hidden siblings ".<stem>.tmp<pid>_<n><ext>").
+inline std::vector<std::string> temporary_files(const std::filesystem::path& dir)
+{
+  std::vector<std::string> found;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
+    if (entry.path().filename().string().find(".tmp") != std::string::npos) found.push_back(entry.path().string());
+  return found;
+}
 
 } // namespace sml_test
 

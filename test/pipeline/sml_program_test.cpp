@@ -27,16 +27,7 @@ using sml_test::quoted;
 using sml_test::run_sml;
 using sml_test::Run_result;
 
-/// Temporary files of Atomic_output_file are hidden siblings: ".<stem>.tmp<pid>_<n><ext>".
-std::vector<std::string> temporary_files(const fs::path& dir)
-{
-  std::vector<std::string> found;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.find(".tmp") != std::string::npos) found.push_back(entry.path().string());
-  }
-  return found;
-}
+using sml_test::temporary_files;
 
 class Sml_program : public ::testing::Test
 {

@@ -49,13 +49,7 @@ int shaded_class(const cv::Vec3b& p, const std::vector<sml::Class_info>& classes
   return -1;
 }
 
-std::size_t count_temporary_files(const fs::path& dir)
-{
-  std::size_t n = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(dir))
-    if (entry.path().filename().string().find(".tmp") != std::string::npos) ++n;
-  return n;
-}
+std::size_t count_temporary_files(const fs::path& dir) { return sml_test::temporary_files(dir).size(); }
 
 class Sml_render : public ::testing::Test
 {
