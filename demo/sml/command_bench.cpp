@@ -13,6 +13,7 @@
 #include "command.h"
 
 #include <sml/data_term.h>
+#include <sml/evaluation.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
@@ -193,6 +194,32 @@ int run_stages(const std::filesystem::path& scene_dir, const std::filesystem::pa
   return int(exit_ok);
 }
 
+/// The evaluation child: `sml evaluate --scene S --labels OUT/labels.txt --out
+/// OUT/eval` (view images and report included), the fourth parallel stage of
+/// issue 4, in a process of its own so that it weighs on no figure of the label run.
+int run_evaluation(const std::filesystem::path& scene_dir, const std::filesystem::path& out_dir,
+                   const std::filesystem::path& json_path)
+{
+  nlohmann::json report, stages = nlohmann::json::array();
+  Stage_timer timer(stages);
+  Scene_read_options read;
+  read.require_likelihoods = false;
+  const Scene scene = read_scene(scene_dir, read);
+  Evaluation_options eo;
+  eo.labels_path = out_dir / "labels.txt";
+  const std::vector<int> labels = read_labels_file(eo.labels_path, scene.mesh.number_of_faces());
+  timer.stop("load");
+  eo.out_dir = out_dir / "eval";
+  make_output_dir(eo.out_dir);
+  const Visibility_context visibility(scene.mesh);
+  const Evaluation e = evaluate_labels(scene, visibility, labels, eo);
+  timer.stop("evaluate");
+  report["stages"] = stages;
+  report["pixel_mean_iou"] = e.pixels.mean_iou;
+  write_json(json_path, report);
+  return int(exit_ok);
+}
+
 /// What wait4 reports about a child.
 struct Child_usage
 {
@@ -273,6 +300,8 @@ struct Config_result
   std::map<std::string, double> wall, cpu, rss;   // per stage
   double total_wall = 0, total_cpu = 0, max_rss = 0, histograms = 0;
   double fine_energy = 0;
+  double evaluate_wall = 0, evaluate_cpu = 0, evaluate_rss = 0;   // the evaluation child's "evaluate" stage
+  std::map<std::string, std::vector<double>> samples;   // per repetition: parallel stages' wall seconds
   std::vector<double> total_walls;
   nlohmann::json solvers;
 };
@@ -288,7 +317,7 @@ Run add_bench_command(CLI::App& app)
     std::vector<int> threads{1, 2};
     std::filesystem::path cache = "sml-bench-cache", json, child_scene, child_out, child_json;
     std::size_t solver_faces = 1100000;
-    bool verify = false, child_solvers = false;
+    bool verify = false, child_solvers = false, child_evaluate = false;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("bench", "Benchmark the label pipeline stage by stage on synthesized scenes");
@@ -311,8 +340,11 @@ Run add_bench_command(CLI::App& app)
   cmd->add_option("--child-out", a->child_out)->group("");
   cmd->add_option("--child-json", a->child_json)->group("");
   cmd->add_flag("--child-solvers", a->child_solvers)->group("");
+  cmd->add_flag("--child-evaluate", a->child_evaluate)->group("");
 
   return [a]() {
+    if (!a->child_scene.empty() && a->child_evaluate)
+      return run_evaluation(a->child_scene, a->child_out, a->child_json);
     if (!a->child_scene.empty()) return run_stages(a->child_scene, a->child_out, a->child_json, a->child_solvers);
 
     const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
@@ -349,12 +381,24 @@ Run add_bench_command(CLI::App& app)
         std::filesystem::rename(tmp, scene);
         log("synthesized " + stem + " in " + std::to_string(s.wall) + " s");
       }
-      for (const int t : a->threads) {
+      // Repetitions outside, thread counts inside: the runs of one repetition are
+      // adjacent in time, so a drift of the machine's speed (a shared host) weighs
+      // on both sides of a thread speed-up alike; ratios are taken per repetition.
+      struct Samples
+      {
         Config_result cr;
-        cr.threads = t;
         std::map<std::string, std::vector<double>> wall, cpu, rss;
-        std::vector<double> tw, tc, tr, hist;
-        for (int r = 0; r < a->repeat; ++r) {
+        std::vector<double> tw, tc, tr, hist, ew, ec, er;
+      };
+      std::vector<Samples> per_thread(a->threads.size());
+      for (int r = 0; r < a->repeat; ++r)
+        for (std::size_t ti = 0; ti < a->threads.size(); ++ti) {
+          const int t = a->threads[ti];
+          Samples& sm = per_thread[ti];
+          Config_result& cr = sm.cr;
+          cr.threads = t;
+          auto &wall = sm.wall, &cpu = sm.cpu, &rss = sm.rss;
+          auto &tw = sm.tw, &tc = sm.tc, &tr = sm.tr, &hist = sm.hist, &ew = sm.ew, &ec = sm.ec, &er = sm.er;
           const std::filesystem::path out = cache / (stem + ".out"), json = out / "bench_child.json";
           std::vector<std::string> args{exe, "--quiet", "--threads", std::to_string(t), "bench",
                                         "--child-scene", scene.string(), "--child-out", out.string(),
@@ -381,20 +425,48 @@ Run add_bench_command(CLI::App& app)
           tr.push_back(c.max_rss_mib);
           hist.push_back(j["histogram_seconds"]);
           cr.fine_energy = j["fine"]["energy"];
+          {
+            const std::filesystem::path ejson = out / "bench_evaluate.json";
+            const Child_usage e = run_child({exe, "--quiet", "--threads", std::to_string(t), "bench", "--child-evaluate",
+                                             "--child-scene", scene.string(), "--child-out", out.string(),
+                                             "--child-json", ejson.string()},
+                                            cache / (stem + ".evaluate.log"));
+            if (e.exit_code != 0)
+              throw Output_error("bench evaluation child failed for " + stem + " (exit " +
+                                 std::to_string(e.exit_code) + "), see " +
+                                 (cache / (stem + ".evaluate.log")).string());
+            const nlohmann::json je = nlohmann::json::parse(read_text(ejson));
+            for (const auto& s : je["stages"])
+              if (s["stage"] == "evaluate") {
+                ew.push_back(s["wall"]);
+                ec.push_back(s["cpu"]);
+                er.push_back(e.max_rss_mib);
+              }
+            j["evaluation"] = je;
+            j["evaluation"]["process"] = {{"wall", e.wall}, {"cpu", e.cpu}, {"max_rss_mib", e.max_rss_mib}};
+          }
           log(stem + " threads " + std::to_string(t) + " run " + std::to_string(r + 1) + ": " +
               std::to_string(c.wall) + " s, " + std::to_string(c.max_rss_mib) + " MiB (load " + load + ")");
           runs.push_back(j);
         }
+      for (Samples& sm : per_thread) {
+        Config_result& cr = sm.cr;
         for (const std::string& s : cr.stage_names) {
-          cr.wall[s] = median(wall[s]);
-          cr.cpu[s] = median(cpu[s]);
-          cr.rss[s] = median(rss[s]);
+          cr.wall[s] = median(sm.wall[s]);
+          cr.cpu[s] = median(sm.cpu[s]);
+          cr.rss[s] = median(sm.rss[s]);
         }
-        cr.total_walls = tw;
-        cr.total_wall = median(tw);
-        cr.total_cpu = median(tc);
-        cr.max_rss = median(tr);
-        cr.histograms = median(hist);
+        cr.total_walls = sm.tw;
+        cr.total_wall = median(sm.tw);
+        cr.total_cpu = median(sm.tc);
+        cr.max_rss = median(sm.tr);
+        cr.histograms = median(sm.hist);
+        cr.evaluate_wall = median(sm.ew);
+        cr.evaluate_cpu = median(sm.ec);
+        cr.evaluate_rss = median(sm.er);
+        cr.samples["visibility+data"] = sm.wall["visibility+data"];
+        cr.samples["histograms"] = sm.hist;
+        cr.samples["evaluate"] = sm.ew;
         results.push_back(cr);
       }
       if (n <= a->solver_faces) {
@@ -448,6 +520,10 @@ Run add_bench_command(CLI::App& app)
       for (const Config_result* c : cfg)
         std::printf("|              %7.3f %7.3f %8.0f ", c->total_wall, c->total_cpu, c->max_rss);
       std::printf("\n");
+      std::printf("  %-22s", "evaluate (own process)");
+      for (const Config_result* c : cfg)
+        std::printf("|              %7.3f %7.3f %8.0f ", c->evaluate_wall, c->evaluate_cpu, c->evaluate_rss);
+      std::printf("\n");
     }
 
     // Ratios.
@@ -469,12 +545,22 @@ Run add_bench_command(CLI::App& app)
     if (t_first != t_last)
       for (const std::size_t f : order) {
         const Config_result *p = find(f, t_first), *q = find(f, t_last);
-        const double data = p->wall.at("visibility+data") / q->wall.at("visibility+data");
-        const double hist = p->histograms / q->histograms;
-        std::printf("%zu faces: speed-up %d -> %d threads: visibility+data %.2fx, histograms %.2fx, total %.2fx\n",
-                    f, t_first, t_last, data, hist, p->total_wall / q->total_wall);
-        ratios["thread_speedup"].push_back(
-          {{"faces", f}, {"visibility+data", data}, {"histograms", hist}, {"total", p->total_wall / q->total_wall}});
+        // Median of the per-repetition ratios (runs of a repetition are adjacent in time).
+        auto speedup = [&](const char* stage) {
+          const std::vector<double>&x = p->samples.at(stage), &y = q->samples.at(stage);
+          std::vector<double> ratio;
+          for (std::size_t i = 0; i < x.size() && i < y.size(); ++i) ratio.push_back(x[i] / y[i]);
+          return median(ratio);
+        };
+        const double data = speedup("visibility+data"), hist = speedup("histograms"), eval = speedup("evaluate");
+        std::printf("%zu faces: speed-up %d -> %d threads: visibility+data %.2fx, histograms %.2fx, "
+                    "evaluate %.2fx, total %.2fx\n",
+                    f, t_first, t_last, data, hist, eval, p->total_wall / q->total_wall);
+        ratios["thread_speedup"].push_back({{"faces", f},
+                                            {"visibility+data", data},
+                                            {"histograms", hist},
+                                            {"evaluate", eval},
+                                            {"total", p->total_wall / q->total_wall}});
       }
     for (const std::size_t f : order) {
       const Config_result* q = find(f, t_last);

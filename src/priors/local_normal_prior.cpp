@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -230,7 +231,10 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
   const std::uint64_t num_grid_cells = F > 0 ? std::uint64_t(nx) * std::uint64_t(ny) * std::uint64_t(nz) : 0;
 
   // Per face: the lattice key of its centroid and the bins of its normal.
-  std::vector<std::uint64_t> keys(F);
+  // Not value-initialised: zeroing 8 bytes per face serially, before the
+  // parallel loop that writes every entry anyway, was a tenth of the
+  // two-thread histogram time at 1M faces (measured).
+  std::unique_ptr<std::uint64_t[]> keys(new std::uint64_t[F]);
   h.face_bins.resize(F);
   const double inv_d = F > 0 ? 1.0 / h.cell_size : 0.0;
   const Normal_binner binner(A, I);
@@ -265,7 +269,7 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
         h.face_cell[f] = table[keys[f]].load(std::memory_order_relaxed);
     });
   } else {
-    h.cell_keys = keys;
+    h.cell_keys.assign(keys.get(), keys.get() + F);
     tbb::parallel_sort(h.cell_keys.begin(), h.cell_keys.end());
     h.cell_keys.erase(std::unique(h.cell_keys.begin(), h.cell_keys.end()), h.cell_keys.end());
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 12), [&](const tbb::blocked_range<std::size_t>& r) {
@@ -274,8 +278,7 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
                                        h.cell_keys.begin());
     });
   }
-  keys.clear();
-  keys.shrink_to_fit();
+  keys.reset();
 
   // The counts. Integer sums are exact, so any split of the faces among the
   // threads gives the same bytes. Few counters: one private copy per thread,
