@@ -43,12 +43,16 @@ inline Run_result run_sml(const std::string& arguments, const std::filesystem::p
 
 inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
-/// Temporary files of Atomic_output_file left below `dir` (hidden siblings ".<stem>.tmp<pid>_<n><ext>").
+/// Temporaries left below `dir`: Atomic_output_file's hidden siblings
+/// ".<stem>.tmp<pid>_<n><ext>" and Staged_output_folder's ".sml-staging-<pid>-<n>".
 inline std::vector<std::string> temporary_files(const std::filesystem::path& dir)
 {
   std::vector<std::string> found;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir))
-    if (entry.path().filename().string().find(".tmp") != std::string::npos) found.push_back(entry.path().string());
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".tmp") != std::string::npos || name.rfind(".sml-staging", 0) == 0)
+      found.push_back(entry.path().string());
+  }
   return found;
 }
 

@@ -5,7 +5,10 @@
 #include <sml/evaluation.h>
 #include <sml/io/scene_io.h>
 
+#include <sml/atomic_file.h>
+
 #include <iostream>
+#include <memory>
 
 namespace sml::cli {
 
@@ -37,16 +40,26 @@ Run add_evaluate_command(CLI::App& app)
 
     Evaluation_options options;
     options.labels_path = args->labels;
+    // All outputs or none: written into a staging folder, moved into --out at the end.
+    std::unique_ptr<Staged_output_folder> staged;
     if (!args->out.empty()) {
       make_output_dir(args->out);
-      options.out_dir = args->out;
+      staged = std::make_unique<Staged_output_folder>(args->out);
+      options.out_dir = staged->staging();
     }
     options.write_view_images = !args->no_images && !args->out.empty();
-    options.write_report = !args->out.empty();
+    options.write_report = false; // written below, with the image paths where they end up
     options.visibility.backend =
       args->backend == "ray-cast" ? Visibility_backend::ray_cast : Visibility_backend::rasterize;
     const Visibility_context visibility(scene.mesh);
-    const Evaluation evaluation = evaluate_labels(scene, visibility, labels, options);
+    Evaluation evaluation = evaluate_labels(scene, visibility, labels, options);
+    if (staged) {
+      for (View_evaluation& v : evaluation.views)
+        if (!v.image_path.empty()) v.image_path = staged->final_path(v.image_path);
+      write_evaluation_json(staged->path("evaluation.json"), evaluation, scene.classes);
+      write_file_atomically(staged->path("evaluation.txt"), format_evaluation_table(evaluation, scene.classes));
+      staged->commit();
+    }
     log("evaluated " + std::to_string(evaluation.views.size()) + " views in " + std::to_string(clock.lap()) + " s");
     std::cout << format_evaluation_table(evaluation, scene.classes);
     return int(exit_ok);

@@ -6,6 +6,7 @@
 #include "report_json.h"
 #include "view_overlays.h"
 
+#include <sml/atomic_file.h>
 #include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
@@ -190,12 +191,14 @@ Run add_label_command(CLI::App& app)
 
     clock.lap();
     solver_progress->finish();
-    write_labeled_ply(a->out / "labeled.ply", scene.mesh, scene.origin, result.labels, scene.classes,
+    // All outputs or none: written into a staging folder, moved into --out at the end.
+    Staged_output_folder staged(a->out);
+    write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, result.labels, scene.classes,
                       result.posteriors);
-    write_labeled_obj(a->out / "labeled.obj", scene.mesh, scene.origin, result.labels, scene.classes);
-    write_face_labels(a->out / "labels.txt", result.labels);
+    write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, result.labels, scene.classes);
+    write_face_labels(staged.path("labels.txt"), result.labels);
     const std::vector<std::filesystem::path> overlays =
-      a->overlays ? write_view_overlays(scene, result.labels, o.data.visibility, a->out)
+      a->overlays ? write_view_overlays(scene, result.labels, o.data.visibility, staged.staging())
                   : std::vector<std::filesystem::path>();
     const double write_seconds = clock.lap();
 
@@ -225,9 +228,11 @@ Run add_label_command(CLI::App& app)
                          {"labels", (a->out / "labels.txt").string()}};
     if (a->overlays) {
       report["outputs"]["overlays"] = nlohmann::json::array();
-      for (const std::filesystem::path& p : overlays) report["outputs"]["overlays"].push_back(p.string());
+      for (const std::filesystem::path& p : overlays)
+        report["outputs"]["overlays"].push_back(staged.final_path(p).string());
     }
-    write_json(a->out / "report.json", report);
+    write_json(staged.path("report.json"), report);
+    staged.commit();
     log("wrote " + (a->out / "labeled.ply").string() + " in " + std::to_string(total.seconds()) + " s total");
     return int(exit_ok);
   };

@@ -3,6 +3,8 @@
 #include "command.h"
 #include "synth_args.h"
 
+#include <sml/atomic_file.h>
+
 #include <iostream>
 
 namespace sml::cli {
@@ -17,12 +19,15 @@ Run add_synth_command(CLI::App& app)
     Stopwatch clock;
     const synth::Synth_options o = a->options();
     make_output_dir(a->out);
-    const synth::Synth_summary s = synth::synthesize_scene(o, a->out);
+    // The whole scene or nothing: written into a staging folder, moved into --out at the end.
+    Staged_output_folder staged(a->out);
+    const synth::Synth_summary s = synth::synthesize_scene(o, staged.staging());
     log("synthesized " + std::string(synth::preset_name(o.preset)) + ": " + std::to_string(s.faces) + " faces, " +
         std::to_string(s.views) + " views in " + std::to_string(clock.seconds()) + " s; argmax face accuracy " +
         std::to_string(s.argmax_face_accuracy));
     nlohmann::json j = synth_summary_json(o, s);
-    write_json(a->out / "synth.json", j);
+    write_json(staged.path("synth.json"), j);
+    staged.commit();
     return int(exit_ok);
   };
 }

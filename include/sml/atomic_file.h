@@ -36,6 +36,47 @@ private:
   bool m_committed = false;
 };
 
+/// Outputs that appear together or not at all: a run that fails after writing
+/// some of its files (labeled.ply written, labels.txt not) must not leave a
+/// mixed set in the output folder, old files beside new ones.
+///
+/// Usage: `Staged_output_folder out(dir); write(out.path("a.ply")); ...; out.commit();`
+/// Everything is written into a hidden staging folder inside `dir`
+/// (`.sml-staging-<pid>-<n>`, on the same file system, so moving an entry out of
+/// it is a rename). commit() first checks that every staged entry can replace
+/// its target (a file may replace a file, a folder a folder; nothing may replace
+/// a file by a folder or the reverse), and only then renames the entries into
+/// `dir` in name order. Without commit() (an exception, an early return) the
+/// destructor removes the staging folder and everything in it; `dir` keeps what
+/// it had. Only a failure of rename() itself, between two renames of commit(),
+/// could leave a mixed set: on one file system that is a disk fault.
+class Staged_output_folder
+{
+public:
+  /// Creates the staging folder inside `folder`, which must exist.
+  /// \throws Output_error when it cannot be created.
+  explicit Staged_output_folder(const std::filesystem::path& folder);
+  ~Staged_output_folder();
+  Staged_output_folder(const Staged_output_folder&) = delete;
+  Staged_output_folder& operator=(const Staged_output_folder&) = delete;
+
+  /// Where to write the output `name` (a file or folder name, possibly with subfolders).
+  std::filesystem::path path(const std::filesystem::path& name) const { return m_staging / name; }
+  /// The staging folder itself, for writers that take an output folder.
+  const std::filesystem::path& staging() const { return m_staging; }
+  /// Where a staged path will be after commit().
+  std::filesystem::path final_path(const std::filesystem::path& staged) const;
+  /// Moves every staged entry into the folder (see the class).
+  /// \throws Output_error naming the first target that cannot be replaced,
+  ///         before anything was moved; or when a rename fails.
+  void commit();
+
+private:
+  std::filesystem::path m_folder;
+  std::filesystem::path m_staging;
+  bool m_done = false;
+};
+
 /// Writes `bytes` to `path` atomically.
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes);
 

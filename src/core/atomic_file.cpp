@@ -2,8 +2,11 @@
 #include <sml/atomic_file.h>
 #include <sml/error.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstring>
+#include <stdexcept>
+#include <vector>
 
 namespace sml {
 namespace internal {
@@ -55,6 +58,56 @@ void Atomic_output_file::commit()
     std::filesystem::remove(m_tmp, ec);
     throw Output_error(m_path.string() + ": could not be renamed into place: " + reason);
   }
+}
+
+Staged_output_folder::Staged_output_folder(const std::filesystem::path& folder) : m_folder(folder)
+{
+  static std::atomic<unsigned> counter{0};
+  m_staging = folder / (".sml-staging-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  std::error_code ec;
+  std::filesystem::remove_all(m_staging, ec); // a leftover of a killed run with the same pid
+  if (!std::filesystem::create_directory(m_staging, ec) || ec)
+    throw Output_error(folder.string() + ": cannot create a staging folder for the outputs" +
+                       (ec ? " (" + ec.message() + ")" : ""));
+}
+
+Staged_output_folder::~Staged_output_folder()
+{
+  std::error_code ec;
+  std::filesystem::remove_all(m_staging, ec);
+}
+
+std::filesystem::path Staged_output_folder::final_path(const std::filesystem::path& staged) const
+{
+  return m_folder / staged.lexically_relative(m_staging);
+}
+
+void Staged_output_folder::commit()
+{
+  if (m_done) throw std::logic_error("Staged_output_folder::commit: called twice");
+  std::vector<std::filesystem::path> entries;
+  for (const auto& e : std::filesystem::directory_iterator(m_staging)) entries.push_back(e.path().filename());
+  std::sort(entries.begin(), entries.end());
+  // Check every target before moving anything.
+  for (const std::filesystem::path& name : entries) {
+    const std::filesystem::path target = m_folder / name;
+    std::error_code ec;
+    const std::filesystem::file_status st = std::filesystem::symlink_status(target, ec);
+    if (!std::filesystem::exists(st)) continue;
+    const bool staged_dir = std::filesystem::is_directory(m_staging / name);
+    if (staged_dir && !std::filesystem::is_directory(st))
+      throw Output_error(target.string() + ": is not a folder; expected a folder (or nothing) to replace");
+    if (!staged_dir && std::filesystem::is_directory(st))
+      throw Output_error(target.string() + ": is a folder; expected a file (or nothing) to replace");
+  }
+  for (const std::filesystem::path& name : entries) {
+    const std::filesystem::path target = m_folder / name;
+    std::error_code ec;
+    if (std::filesystem::is_directory(m_staging / name)) std::filesystem::remove_all(target, ec);
+    std::filesystem::rename(m_staging / name, target, ec);
+    if (ec) throw Output_error(target.string() + ": could not be moved into place: " + ec.message());
+  }
+  m_done = true;
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes)

@@ -160,16 +160,19 @@ TEST_F(Sml_program, an_unwritable_output_exits_4_and_leaves_no_partial_file)
   EXPECT_NE(r.output.find("a_file"), std::string::npos) << r.output;
 
   // An output that cannot be put in place (labels.txt is taken by a folder):
-  // the temporary file is removed, nothing half-written remains.
+  // found before anything is moved, so no output of the set appears, and the
+  // staging folder is removed.
   const fs::path out = m_dir / "blocked";
   fs::create_directories(out / "labels.txt");
   const Run_result b = run_sml("label --scene " + quoted(scene()) + " --out " + quoted(out), m_dir.path());
   EXPECT_EQ(b.exit_code, 4) << b.output;
   EXPECT_NE(b.output.find("labels.txt"), std::string::npos) << b.output;
-  EXPECT_NE(b.output.find("Is a directory"), std::string::npos) << "the reason is lost: " << b.output;
+  EXPECT_NE(b.output.find("is a folder; expected a file"), std::string::npos) << "the reason is lost: " << b.output;
   EXPECT_TRUE(temporary_files(out).empty());
   EXPECT_TRUE(fs::is_directory(out / "labels.txt"));
   EXPECT_FALSE(fs::exists(out / "report.json"));
+  EXPECT_FALSE(fs::exists(out / "labeled.ply"));
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().filename(), "labels.txt");
 
   // A read-only folder (meaningful only without root, who may write anywhere).
   if (::geteuid() != 0) {

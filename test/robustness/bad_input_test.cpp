@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -399,6 +400,90 @@ TEST(Memory_limit, JobOverTheBoundFailsEarlyWithExitCode5)
                                    quote(dir / "bad"), dir / "err");
   EXPECT_EQ(bad.exit_code, 2) << bad.err;
   EXPECT_NE(bad.err.find("--max-memory"), std::string::npos) << bad.err;
+  fs::remove_all(dir);
+}
+
+// Outputs are a set (tests Output_set.*): when one of them cannot be put in
+// place, none is, and an older run's files stay as they were.
+
+/// Every entry directly in `dir`, sorted, for "no staging folder left" checks.
+std::vector<std::string> entries_in(const fs::path& dir)
+{
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(Output_set, LabelWritesEveryOutputOrNone)
+{
+  const fs::path dir = scratch_root() / "output_set_label", out = dir / "out";
+  copy_base_scene(dir / "scene");
+  fs::create_directories(out / "labels.txt");
+  write_file(out / "labels.txt" / "keep", "x");   // labels.txt cannot replace a folder
+  write_file(out / "labeled.ply", "an older run's");
+  const std::string args = "label --scene " + quote(dir / "scene") + " --out " + quote(out);
+  Run_result r = run_sml(args, dir / "err");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("labels.txt: is a folder; expected a file (or nothing) to replace"), std::string::npos) << r.err;
+  EXPECT_EQ(read_file(out / "labeled.ply"), "an older run's");
+  EXPECT_EQ(entries_in(out), (std::vector<std::string>{"labeled.ply", "labels.txt"}));
+  EXPECT_EQ(entries_in(out / "labels.txt"), std::vector<std::string>{"keep"});
+
+  fs::remove_all(out / "labels.txt");
+  r = run_sml(args, dir / "err");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(entries_in(out),
+            (std::vector<std::string>{"labeled.mtl", "labeled.obj", "labeled.ply", "labels.txt", "report.json"}));
+  EXPECT_NE(read_file(out / "labeled.ply"), "an older run's");
+  EXPECT_EQ(read_file(out / "labels.txt"), read_file(reference_labels()));
+  fs::remove_all(dir);
+}
+
+TEST(Output_set, EvaluateWritesEveryOutputOrNone)
+{
+  const fs::path dir = scratch_root() / "output_set_evaluate", out = dir / "out";
+  copy_base_scene(dir / "scene");
+  fs::create_directories(out / "evaluation.txt");
+  write_file(out / "evaluation.txt" / "keep", "x");
+  const std::string args =
+    "evaluate --scene " + quote(dir / "scene") + " --labels " + quote(reference_labels()) + " --out " + quote(out);
+  Run_result r = run_sml(args, dir / "err");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("evaluation.txt: is a folder"), std::string::npos) << r.err;
+  EXPECT_EQ(entries_in(out), std::vector<std::string>{"evaluation.txt"});   // no image, no evaluation.json
+
+  fs::remove_all(out / "evaluation.txt");
+  r = run_sml(args, dir / "err");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(entries_in(out), (std::vector<std::string>{"evaluation.json", "evaluation.txt", "view_000_eval.png",
+                                                       "view_001_eval.png"}));
+  // The report names the images where they are, not where they were staged.
+  const std::string json = read_file(out / "evaluation.json");
+  EXPECT_NE(json.find((out / "view_000_eval.png").string()), std::string::npos) << json;
+  EXPECT_EQ(json.find(".sml-staging"), std::string::npos) << json;
+  fs::remove_all(dir);
+}
+
+TEST(Output_set, SynthWritesTheWholeSceneOrNothing)
+{
+  const fs::path dir = scratch_root() / "output_set_synth", out = dir / "scene";
+  fs::remove_all(dir);
+  fs::create_directories(out);
+  write_file(out / "sparse", "a file where the synthesizer puts a folder");
+  const std::string args =
+    "synth --preset street --faces 2000 --views 2 --width 80 --height 60 --out " + quote(out);
+  Run_result r = run_sml(args, dir / "err");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("sparse: is not a folder"), std::string::npos) << r.err;
+  EXPECT_EQ(entries_in(out), std::vector<std::string>{"sparse"});
+
+  fs::remove(out / "sparse");
+  r = run_sml(args, dir / "err");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* name : {"classes.txt", "mesh.ply", "sparse", "likelihoods", "gt", "synth.json"})
+    EXPECT_TRUE(fs::exists(out / name)) << name;
+  for (const std::string& e : entries_in(out)) EXPECT_EQ(e.rfind(".sml-staging", 0), std::string::npos) << e;
   fs::remove_all(dir);
 }
 
