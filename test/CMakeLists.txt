@@ -49,6 +49,10 @@ endif()
 add_test(NAME consumer_of_installed_package
   COMMAND ${CMAKE_COMMAND} -DSML_BINARY_DIR=${PROJECT_BINARY_DIR} -DSML_SOURCE_DIR=${PROJECT_SOURCE_DIR}
           -DWORK_DIR=${PROJECT_BINARY_DIR}/consumer_test -DSCENE=${SML_TEST_DATA_DIR}/tiny_scene
+          # The consumer is built as this build is (a sanitizer build installs
+          # instrumented libraries, which need the same flags to link).
+          "-DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}" "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
+          "-DCONSUMER_LINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 set_tests_properties(consumer_of_installed_package PROPERTIES LABELS consumer TIMEOUT 600)
 

@@ -127,7 +127,11 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
 
   std::size_t next = 0, done = 0;
   const std::size_t tokens = std::size_t(tbb::this_task_arena::max_concurrency()) + 1;
-  using Contribution = std::shared_ptr<internal::View_contribution>;
+  // The contributions are owned here, not by the pipeline: only view indices
+  // travel between the filters. When a view throws (a bad likelihood file),
+  // oneTBB cancels the pipeline without destroying the items in flight, which
+  // leaked them when they were shared_ptrs (found by LeakSanitizer).
+  std::vector<std::unique_ptr<internal::View_contribution>> contributions(views.size());
   tbb::parallel_pipeline(
     tokens,
     tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
@@ -138,14 +142,15 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
                                           }
                                           return next++;
                                         }) &
-      tbb::make_filter<std::size_t, Contribution>(
+      tbb::make_filter<std::size_t, std::size_t>(
         tbb::filter_mode::parallel,
-        [&](std::size_t v) -> Contribution {
-          auto out = std::make_shared<internal::View_contribution>();
+        [&](std::size_t v) -> std::size_t {
+          contributions[v] = std::make_unique<internal::View_contribution>();
+          internal::View_contribution* out = contributions[v].get();
           out->view = v;
           const View& view = views[v];
           out->coverage.name = view.name;
-          if (view.likelihood_path.empty()) return out;
+          if (view.likelihood_path.empty()) return v;
           Likelihood_image image = read_likelihood_image(view.likelihood_path, C, options.palette);
           image.hard_confidence = options.hard_confidence;
           const Camera cam = internal::camera_for_image(view, image.width(), image.height(), view.likelihood_path);
@@ -156,9 +161,10 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           auto slots = take_slots();
           internal::accumulate_view(image, buffer, C, *slots, *out);
           give_slots(std::move(slots));
-          return out;
+          return v;
         }) &
-      tbb::make_filter<Contribution, void>(tbb::filter_mode::serial_in_order, [&](Contribution c) {
+      tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
+        const std::unique_ptr<internal::View_contribution> c = std::move(contributions[v]);
         // Views are added in scene order: the sums do not depend on the threads.
         for (std::size_t i = 0; i < c->faces.size(); ++i) {
           const std::size_t f = c->faces[i];
