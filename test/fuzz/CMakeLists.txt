@@ -2,7 +2,7 @@
 # CMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link,address,undefined" so that the
 # libraries under test are instrumented; the targets link libFuzzer's main.
 # SPDX-License-Identifier: GPL-3.0-or-later
-foreach(target colmap_text npy classes mesh)
+foreach(target colmap_text colmap_binary npy classes mesh)
   add_executable(fuzz_${target} fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE sml_io)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
