@@ -15,9 +15,11 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 namespace sml {
 
@@ -98,6 +100,77 @@ void check_ply_header(const std::filesystem::path& path)
   throw Input_error(path, number, "the PLY header has no 'end_header' line");
 }
 
+// CGAL 5.5's OFF reader takes a face's vertex count as a double, casts it to
+// size_t (undefined for 1e116) and resizes the polygon to it before reading the
+// indices: a corrupted count asked for gigabytes (found by test/fuzz/fuzz_mesh).
+// Faces are the last `nf` data lines of a text OFF, one per line, so each of
+// them is checked first: a whole number N, then at least N more numbers.
+// Headers this check does not understand (binary OFF, other variants) are left
+// to CGAL, as are files with fewer data lines than faces.
+void check_off_faces(const std::filesystem::path& path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  // Data lines: what is left of a line before '#', when it holds a token.
+  auto data_of = [](std::string& l) {
+    if (!l.empty() && l.back() == '\r') l.pop_back();
+    const std::size_t hash = l.find('#');
+    if (hash != std::string::npos) l.resize(hash);
+    return l.find_first_not_of(" \t") != std::string::npos;
+  };
+  std::size_t number = 0;
+  std::vector<std::string> header;   // tokens up to and including the three counts
+  while (header.size() < 4 && std::getline(in, line)) {
+    ++number;
+    if (!data_of(line)) continue;
+    std::istringstream words(line);
+    for (std::string w; header.size() < 4 && words >> w;) header.push_back(w);
+  }
+  if (header.size() < 4) return;
+  const std::string& keyword = header[0];
+  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0 || keyword == "nOFF" ||
+      keyword.find('4') != std::string::npos)
+    return;
+  std::size_t counts[3];
+  for (int i = 0; i < 3; ++i) {
+    const std::string& w = header[std::size_t(i) + 1];
+    if (w.empty() || w.find_first_not_of("0123456789") != std::string::npos) return; // BINARY, or not a count
+    counts[i] = std::stoull(w);
+  }
+  const std::size_t num_faces = counts[1];
+  // First pass: the data lines after the header; the last num_faces are faces.
+  std::size_t data_lines = 0;
+  while (std::getline(in, line))
+    if (data_of(line)) ++data_lines;
+  if (data_lines < num_faces) return;
+  const std::size_t first_face = data_lines - num_faces;
+  in.clear();
+  in.seekg(0);
+  for (std::size_t n = 0; n < number; ++n) std::getline(in, line);
+  std::size_t data = 0, line_number = number;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (!data_of(line) || data++ < first_face) continue;
+    // The count by strtod (as CGAL reads it, a double), the rest only counted:
+    // this pass costs a fraction of CGAL's own parse.
+    const char* c = line.c_str();
+    char* end = nullptr;
+    const double n = std::strtod(c, &end);
+    std::size_t tokens = 0;
+    for (const char* q = end; *q;) {
+      while (*q == ' ' || *q == '\t') ++q;
+      if (!*q) break;
+      ++tokens;
+      while (*q && *q != ' ' && *q != '\t') ++q;
+    }
+    if (end == c || !(n >= 0.0 && n == std::floor(n) && n <= double(tokens)))
+      throw Input_error(path, line_number,
+                        "face " + std::to_string(data - 1 - first_face) +
+                          ": expected a vertex count N followed by N vertex indices, found " +
+                          internal::quoted(line.substr(line.find_first_not_of(" \t"), 40)));
+  }
+}
+
 } // namespace
 
 void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
@@ -109,6 +182,7 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
     throw Input_error(path, "unknown mesh format " + ext + ", expected .ply, .off or .obj");
 
   if (ext == ".ply") check_ply_header(path);
+  if (ext == ".off") check_off_faces(path);
   std::vector<std::vector<std::size_t>> polygons;
   soup.points.clear();
   bool read = false;

@@ -182,6 +182,15 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "two.off"); }, {"two.off", "face 0", "expected at least 3"});
   write_text(dir / "garbage.off", "OFF\n3 1 0\n0 0 zero\n1 0 0\n1 1 0\n3 0 1 2\n");
   expect_input_error([&] { read_mesh(dir / "garbage.off"); }, {"garbage.off", "cannot be read"});
+  // Found by test/fuzz/fuzz_mesh: a face count of 6e116 made CGAL's OFF reader
+  // cast it to size_t (undefined) and allocate gigabytes.
+  write_text(dir / "count.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n666666666666666666663 0 1 2\n");
+  expect_input_error([&] { read_mesh(dir / "count.off"); },
+                     {"count.off:6", "face 0", "expected a vertex count N followed by N vertex indices"});
+  write_text(dir / "short.off", "# comment\nOFF\n3 2 0\n0 0 0\n1 0 0 # x\n\n1 1 0\n3 0 1 2\n4 0 1 2\n");
+  expect_input_error([&] { read_mesh(dir / "short.off"); }, {"short.off:9", "face 1", "'4 0 1 2'"});
+  write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
+  EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
   write_text(dir / "noelement.ply", "ply\nformat ascii 1.0\neleme444nt vertex 3\nproperty float x\nend_header\n");
   expect_input_error([&] { read_mesh(dir / "noelement.ply"); }, {"noelement.ply:3", "unknown PLY header keyword"});
