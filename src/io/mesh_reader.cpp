@@ -134,7 +134,9 @@ void check_off_faces(const std::filesystem::path& path)
   std::size_t counts[3];
   for (int i = 0; i < 3; ++i) {
     const std::string& w = header[std::size_t(i) + 1];
-    if (w.empty() || w.find_first_not_of("0123456789") != std::string::npos) return; // BINARY, or not a count
+    // BINARY, not a count, or beyond 10^18 (left to CGAL, whose resize then
+    // fails: caught below; std::stoull would throw out_of_range, fuzz_mesh).
+    if (w.empty() || w.size() > 18 || w.find_first_not_of("0123456789") != std::string::npos) return;
     counts[i] = std::stoull(w);
   }
   const std::size_t num_faces = counts[1];

@@ -189,6 +189,9 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
                      {"count.off:6", "face 0", "expected a vertex count N followed by N vertex indices"});
   write_text(dir / "short.off", "# comment\nOFF\n3 2 0\n0 0 0\n1 0 0 # x\n\n1 1 0\n3 0 1 2\n4 0 1 2\n");
   expect_input_error([&] { read_mesh(dir / "short.off"); }, {"short.off:9", "face 1", "'4 0 1 2'"});
+  // Found by fuzz_mesh in the check above: a 47-digit face count in the header.
+  write_text(dir / "header.off", "OFF\n5 31111111111111111111111111111111111111111111111 0\n0 0 0\n");
+  expect_input_error([&] { read_mesh(dir / "header.off"); }, {"header.off"});
   write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
   EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
