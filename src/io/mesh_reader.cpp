@@ -103,10 +103,12 @@ void check_ply_header(const std::filesystem::path& path)
 // CGAL 5.5's OFF reader takes a face's vertex count as a double, casts it to
 // size_t (undefined for 1e116) and resizes the polygon to it before reading the
 // indices: a corrupted count asked for gigabytes (found by test/fuzz/fuzz_mesh).
-// Faces are the last `nf` data lines of a text OFF, one per line, so each of
-// them is checked first: a whole number N, then at least N more numbers.
-// Headers this check does not understand (binary OFF, other variants) are left
-// to CGAL, as are files with fewer data lines than faces.
+// So a text OFF is checked first, a little more strictly than CGAL reads it:
+// the header is a Geomview keyword [ST][C][N]OFF and three whole counts (CGAL
+// also took "OFF$0"); there are at least as many data lines as faces; and the
+// last nf data lines, the faces, one per line, are each a whole number N, then
+// at least N more numbers. Binary OFF and the 4OFF / nOFF variants are left to
+// CGAL unchecked.
 void check_off_faces(const std::filesystem::path& path)
 {
   std::ifstream in(path, std::ios::binary);
@@ -119,24 +121,39 @@ void check_off_faces(const std::filesystem::path& path)
     return l.find_first_not_of(" \t") != std::string::npos;
   };
   std::size_t number = 0;
-  std::vector<std::string> header;   // tokens up to and including the three counts
+  std::vector<std::string> header;   // the keyword and the three counts
+  std::vector<std::size_t> header_line;
   while (header.size() < 4 && std::getline(in, line)) {
     ++number;
     if (!data_of(line)) continue;
     std::istringstream words(line);
-    for (std::string w; header.size() < 4 && words >> w;) header.push_back(w);
+    for (std::string w; header.size() < 4 && words >> w;) {
+      header.push_back(w);
+      header_line.push_back(number);
+      if (header.size() == 2 && w == "BINARY") return;
+    }
   }
-  if (header.size() < 4) return;
-  const std::string& keyword = header[0];
-  if (keyword.size() < 3 || keyword.compare(keyword.size() - 3, 3, "OFF") != 0 || keyword == "nOFF" ||
-      keyword.find('4') != std::string::npos)
-    return;
+  const std::string keyword = header.empty() ? std::string() : header[0];
+  std::string k = keyword;
+  for (const char* prefix : {"ST", "C", "N", "4", "n"})
+    if (k.rfind(prefix, 0) == 0) {
+      if (std::string(prefix) == "4" || std::string(prefix) == "n") return; // not the 3D variants
+      k.erase(0, std::char_traits<char>::length(prefix));
+    }
+  if (k != "OFF")
+    throw Input_error(path, header.empty() ? number : header_line[0],
+                      "expected an OFF header keyword ([ST][C][N]OFF), found " +
+                                      internal::quoted(keyword.substr(0, 24)));
+  if (header.size() < 4)
+    throw Input_error(path, number, "expected the vertex, face and edge counts after " + keyword);
   std::size_t counts[3];
   for (int i = 0; i < 3; ++i) {
     const std::string& w = header[std::size_t(i) + 1];
-    // BINARY, not a count, or beyond 10^18 (left to CGAL, whose resize then
-    // fails: caught below; std::stoull would throw out_of_range, fuzz_mesh).
-    if (w.empty() || w.size() > 18 || w.find_first_not_of("0123456789") != std::string::npos) return;
+    // Beyond 10^18 is no count a file can hold (std::stoull would also throw out_of_range: fuzz_mesh).
+    if (w.empty() || w.size() > 18 || w.find_first_not_of("0123456789") != std::string::npos)
+      throw Input_error(path, header_line[std::size_t(i) + 1],
+                        std::string("field ") + (i == 0 ? "vertex" : i == 1 ? "face" : "edge") +
+                          " count: expected a whole number, found " + internal::quoted(w.substr(0, 24)));
     counts[i] = std::stoull(w);
   }
   const std::size_t num_faces = counts[1];
@@ -144,7 +161,9 @@ void check_off_faces(const std::filesystem::path& path)
   std::size_t data_lines = 0;
   while (std::getline(in, line))
     if (data_of(line)) ++data_lines;
-  if (data_lines < num_faces) return;
+  if (data_lines < num_faces)
+    throw Input_error(path, "the header declares " + std::to_string(num_faces) + " faces but only " +
+                              std::to_string(data_lines) + " data lines follow it (truncated file?)");
   const std::size_t first_face = data_lines - num_faces;
   in.clear();
   in.seekg(0);

@@ -191,7 +191,12 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "short.off"); }, {"short.off:9", "face 1", "'4 0 1 2'"});
   // Found by fuzz_mesh in the check above: a 47-digit face count in the header.
   write_text(dir / "header.off", "OFF\n5 31111111111111111111111111111111111111111111111 0\n0 0 0\n");
-  expect_input_error([&] { read_mesh(dir / "header.off"); }, {"header.off"});
+  expect_input_error([&] { read_mesh(dir / "header.off"); }, {"header.off:2", "field face count"});
+  // Found by fuzz_mesh (CGAL 5.5 accepted the keyword and cast a face count of 3e105).
+  write_text(dir / "keyword.off", "OFF$0 3\n31\n\n3222222222222222222222 0 1 2\n");
+  expect_input_error([&] { read_mesh(dir / "keyword.off"); }, {"keyword.off:1", "expected an OFF header keyword"});
+  write_text(dir / "truncated.off", "COFF\n3 2 0\n0 0 0\n");
+  expect_input_error([&] { read_mesh(dir / "truncated.off"); }, {"truncated.off", "declares 2 faces but only 1"});
   write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
   EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
