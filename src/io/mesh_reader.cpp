@@ -172,23 +172,30 @@ void check_off_faces(const std::filesystem::path& path)
   while (std::getline(in, line)) {
     ++line_number;
     if (!data_of(line) || data++ < first_face) continue;
-    // The count by strtod (as CGAL reads it, a double), the rest only counted:
-    // this pass costs a fraction of CGAL's own parse.
-    const char* c = line.c_str();
+    // Numbers as CGAL reads them (doubles, then cast): the count, then N
+    // indices, each a whole number in [0, nv) (the cast of 1e44 or -1 is
+    // undefined: fuzz_mesh); what follows (a colour) is only counted.
+    const std::string face = "face " + std::to_string(data - 1 - first_face);
+    auto bad = [&](const std::string& what) {
+      throw Input_error(path, line_number, face + ": " + what + ", in " +
+                                             internal::quoted(line.substr(line.find_first_not_of(" \t"), 40)));
+    };
+    const char* q = line.c_str();
     char* end = nullptr;
-    const double n = std::strtod(c, &end);
-    std::size_t tokens = 0;
-    for (const char* q = end; *q;) {
-      while (*q == ' ' || *q == '\t') ++q;
-      if (!*q) break;
-      ++tokens;
-      while (*q && *q != ' ' && *q != '\t') ++q;
+    const double n = std::strtod(q, &end);
+    if (end == q || !(n >= 0.0 && n == std::floor(n) && n <= 1e9))
+      bad("expected a vertex count N followed by N vertex indices");
+    q = end;
+    for (std::size_t i = 0; i < std::size_t(n); ++i) {
+      const double v = std::strtod(q, &end);
+      if (end == q) bad("expected " + std::to_string(std::size_t(n)) + " vertex indices after the count");
+      if (!(v >= 0.0 && v == std::floor(v) && v < double(counts[0]))) {
+        const std::string token(static_cast<const char*>(q), static_cast<const char*>(end));
+        bad("vertex index " + internal::quoted(token.substr(token.find_first_not_of(" \t"), 24)) +
+            " is not a whole number in [0, " + std::to_string(counts[0]) + ")");
+      }
+      q = end;
     }
-    if (end == c || !(n >= 0.0 && n == std::floor(n) && n <= double(tokens)))
-      throw Input_error(path, line_number,
-                        "face " + std::to_string(data - 1 - first_face) +
-                          ": expected a vertex count N followed by N vertex indices, found " +
-                          internal::quoted(line.substr(line.find_first_not_of(" \t"), 40)));
   }
 }
 

@@ -188,7 +188,7 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "count.off"); },
                      {"count.off:6", "face 0", "expected a vertex count N followed by N vertex indices"});
   write_text(dir / "short.off", "# comment\nOFF\n3 2 0\n0 0 0\n1 0 0 # x\n\n1 1 0\n3 0 1 2\n4 0 1 2\n");
-  expect_input_error([&] { read_mesh(dir / "short.off"); }, {"short.off:9", "face 1", "'4 0 1 2'"});
+  expect_input_error([&] { read_mesh(dir / "short.off"); }, {"short.off:9", "face 1", "expected 4 vertex indices", "'4 0 1 2'"});
   // Found by fuzz_mesh in the check above: a 47-digit face count in the header.
   write_text(dir / "header.off", "OFF\n5 31111111111111111111111111111111111111111111111 0\n0 0 0\n");
   expect_input_error([&] { read_mesh(dir / "header.off"); }, {"header.off:2", "field face count"});
@@ -197,6 +197,11 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "keyword.off"); }, {"keyword.off:1", "expected an OFF header keyword"});
   write_text(dir / "truncated.off", "COFF\n3 2 0\n0 0 0\n");
   expect_input_error([&] { read_mesh(dir / "truncated.off"); }, {"truncated.off", "declares 2 faces but only 1"});
+  // Found by fuzz_mesh: CGAL casts each index from a double, too (6e44, -1).
+  write_text(dir / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 666666666666666666666666666666666666666666661 2\n");
+  expect_input_error([&] { read_mesh(dir / "index.off"); }, {"index.off:6", "face 0", "is not a whole number in [0, 3)"});
+  write_text(dir / "negative.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 -1 2\n");
+  expect_input_error([&] { read_mesh(dir / "negative.off"); }, {"negative.off:6", "vertex index '-1'"});
   write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
   EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
