@@ -70,6 +70,16 @@ void check_ply_header(const std::filesystem::path& path)
     if (keyword == "element") {
       element = true;
       words >> current;
+      // Every element takes at least one byte of the body: a larger count is
+      // a corrupted header, which CGAL would allocate for (12 GB: fuzz_mesh).
+      std::string count;
+      words >> count;
+      std::error_code ec;
+      const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+      if (!count.empty() && count.find_first_not_of("0123456789") == std::string::npos && !ec &&
+          (count.size() > 18 || std::stoull(count) > bytes))
+        throw Input_error(path, number, "element " + current + ": count " + count.substr(0, 24) +
+                                          " is more than a file of " + std::to_string(bytes) + " bytes can hold");
     } else if (keyword == "property") {
       if (!element) throw Input_error(path, number, "'property' before any 'element' line");
       // CGAL 5.5 dereferences a failed cast when a property has an unknown type
@@ -157,6 +167,14 @@ void check_off_faces(const std::filesystem::path& path)
     counts[i] = std::stoull(w);
   }
   const std::size_t num_faces = counts[1];
+  // A vertex is at least three numbers with their separators: 6 bytes. More is
+  // a corrupted header, which CGAL would allocate for (12 GB: fuzz_mesh).
+  std::error_code ec;
+  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+  if (!ec && counts[0] > bytes / 6)
+    throw Input_error(path, header_line[1], "field vertex count: " + std::to_string(counts[0]) +
+                                              " vertices are more than a file of " + std::to_string(bytes) +
+                                              " bytes can hold");
   // First pass: the data lines after the header; the last num_faces are faces.
   std::size_t data_lines = 0;
   while (std::getline(in, line))
