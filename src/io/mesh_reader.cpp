@@ -7,6 +7,7 @@
 #include <sml/io/internal/triangle_soup_check.h>
 
 #include "io/mesh_soup.h"
+#include "io/off_text_reader.h"
 #include "io/text_parsing.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
@@ -110,113 +111,6 @@ void check_ply_header(const std::filesystem::path& path)
   throw Input_error(path, number, "the PLY header has no 'end_header' line");
 }
 
-// CGAL 5.5's OFF reader takes a face's vertex count as a double, casts it to
-// size_t (undefined for 1e116) and resizes the polygon to it before reading the
-// indices: a corrupted count asked for gigabytes (found by test/fuzz/fuzz_mesh).
-// So a text OFF is checked first, a little more strictly than CGAL reads it:
-// the header is a Geomview keyword [ST][C][N]OFF and three whole counts (CGAL
-// also took "OFF$0"); there are at least as many data lines as faces; and the
-// last nf data lines, the faces, one per line, are each a whole number N, then
-// at least N more numbers. Binary OFF and the 4OFF / nOFF variants are left to
-// CGAL unchecked.
-void check_off_faces(const std::filesystem::path& path)
-{
-  std::ifstream in(path, std::ios::binary);
-  std::string line;
-  // Data lines: what is left of a line before '#', when it holds a token.
-  auto data_of = [](std::string& l) {
-    if (!l.empty() && l.back() == '\r') l.pop_back();
-    const std::size_t hash = l.find('#');
-    if (hash != std::string::npos) l.resize(hash);
-    return l.find_first_not_of(" \t") != std::string::npos;
-  };
-  std::size_t number = 0;
-  std::vector<std::string> header;   // the keyword and the three counts
-  std::vector<std::size_t> header_line;
-  while (header.size() < 4 && std::getline(in, line)) {
-    ++number;
-    if (!data_of(line)) continue;
-    std::istringstream words(line);
-    for (std::string w; header.size() < 4 && words >> w;) {
-      header.push_back(w);
-      header_line.push_back(number);
-      if (header.size() == 2 && w == "BINARY") return;
-    }
-  }
-  const std::string keyword = header.empty() ? std::string() : header[0];
-  std::string k = keyword;
-  for (const char* prefix : {"ST", "C", "N", "4", "n"})
-    if (k.rfind(prefix, 0) == 0) {
-      if (std::string(prefix) == "4" || std::string(prefix) == "n") return; // not the 3D variants
-      k.erase(0, std::char_traits<char>::length(prefix));
-    }
-  if (k != "OFF")
-    throw Input_error(path, header.empty() ? number : header_line[0],
-                      "expected an OFF header keyword ([ST][C][N]OFF), found " +
-                                      internal::quoted(keyword.substr(0, 24)));
-  if (header.size() < 4)
-    throw Input_error(path, number, "expected the vertex, face and edge counts after " + keyword);
-  std::size_t counts[3];
-  for (int i = 0; i < 3; ++i) {
-    const std::string& w = header[std::size_t(i) + 1];
-    // Beyond 10^18 is no count a file can hold (std::stoull would also throw out_of_range: fuzz_mesh).
-    if (w.empty() || w.size() > 18 || w.find_first_not_of("0123456789") != std::string::npos)
-      throw Input_error(path, header_line[std::size_t(i) + 1],
-                        std::string("field ") + (i == 0 ? "vertex" : i == 1 ? "face" : "edge") +
-                          " count: expected a whole number, found " + internal::quoted(w.substr(0, 24)));
-    counts[i] = std::stoull(w);
-  }
-  const std::size_t num_faces = counts[1];
-  // A vertex is at least three numbers with their separators: 6 bytes. More is
-  // a corrupted header, which CGAL would allocate for (12 GB: fuzz_mesh).
-  std::error_code ec;
-  const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
-  if (!ec && counts[0] > bytes / 6)
-    throw Input_error(path, header_line[1], "field vertex count: " + std::to_string(counts[0]) +
-                                              " vertices are more than a file of " + std::to_string(bytes) +
-                                              " bytes can hold");
-  // First pass: the data lines after the header; the last num_faces are faces.
-  std::size_t data_lines = 0;
-  while (std::getline(in, line))
-    if (data_of(line)) ++data_lines;
-  if (data_lines < num_faces)
-    throw Input_error(path, "the header declares " + std::to_string(num_faces) + " faces but only " +
-                              std::to_string(data_lines) + " data lines follow it (truncated file?)");
-  const std::size_t first_face = data_lines - num_faces;
-  in.clear();
-  in.seekg(0);
-  for (std::size_t n = 0; n < number; ++n) std::getline(in, line);
-  std::size_t data = 0, line_number = number;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (!data_of(line) || data++ < first_face) continue;
-    // Numbers as CGAL reads them (doubles, then cast): the count, then N
-    // indices, each a whole number in [0, nv) (the cast of 1e44 or -1 is
-    // undefined: fuzz_mesh); what follows (a colour) is only counted.
-    const std::string face = "face " + std::to_string(data - 1 - first_face);
-    auto bad = [&](const std::string& what) {
-      throw Input_error(path, line_number, face + ": " + what + ", in " +
-                                             internal::quoted(line.substr(line.find_first_not_of(" \t"), 40)));
-    };
-    const char* q = line.c_str();
-    char* end = nullptr;
-    const double n = std::strtod(q, &end);
-    if (end == q || !(n >= 0.0 && n == std::floor(n) && n <= 1e9))
-      bad("expected a vertex count N followed by N vertex indices");
-    q = end;
-    for (std::size_t i = 0; i < std::size_t(n); ++i) {
-      const double v = std::strtod(q, &end);
-      if (end == q) bad("expected " + std::to_string(std::size_t(n)) + " vertex indices after the count");
-      if (!(v >= 0.0 && v == std::floor(v) && v < double(counts[0]))) {
-        const std::string token(static_cast<const char*>(q), static_cast<const char*>(end));
-        bad("vertex index " + internal::quoted(token.substr(token.find_first_not_of(" \t"), 24)) +
-            " is not a whole number in [0, " + std::to_string(counts[0]) + ")");
-      }
-      q = end;
-    }
-  }
-}
-
 } // namespace
 
 void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
@@ -228,15 +122,17 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
     throw Input_error(path, "unknown mesh format " + ext + ", expected .ply, .off or .obj");
 
   if (ext == ".ply") check_ply_header(path);
-  if (ext == ".off") check_off_faces(path);
   std::vector<std::vector<std::size_t>> polygons;
   soup.points.clear();
-  bool read = false;
-  try {
-    read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false));
-  } catch (const std::length_error&) {
-    // CGAL resizes to the header's element counts: an absurd count (third fuzz_mesh finding) is bad input.
-    throw Input_error(path, "an element count in the header is too large (corrupted header)");
+  // Text OFF is read here (off_text_reader.h says why), the rest by CGAL.
+  bool read = ext == ".off" && read_text_off(path, soup.points, polygons);
+  if (!read) {
+    try {
+      read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false));
+    } catch (const std::length_error&) {
+      // CGAL resizes to the header's element counts: an absurd count (third fuzz_mesh finding) is bad input.
+      throw Input_error(path, "an element count in the header is too large (corrupted header)");
+    }
   }
   if (!read)
     throw Input_error(path, "cannot be read as a " + ext.substr(1) +

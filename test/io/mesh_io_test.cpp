@@ -181,7 +181,8 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   write_text(dir / "two.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n2 0 1\n");
   expect_input_error([&] { read_mesh(dir / "two.off"); }, {"two.off", "face 0", "expected at least 3"});
   write_text(dir / "garbage.off", "OFF\n3 1 0\n0 0 zero\n1 0 0\n1 1 0\n3 0 1 2\n");
-  expect_input_error([&] { read_mesh(dir / "garbage.off"); }, {"garbage.off", "cannot be read"});
+  expect_input_error([&] { read_mesh(dir / "garbage.off"); },
+                     {"garbage.off:3", "vertex 0: expected three coordinates, found '0 0 zero'"});
   // Found by test/fuzz/fuzz_mesh: a face count of 6e116 made CGAL's OFF reader
   // cast it to size_t (undefined) and allocate gigabytes.
   write_text(dir / "count.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n666666666666666666663 0 1 2\n");
@@ -196,7 +197,7 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   write_text(dir / "keyword.off", "OFF$0 3\n31\n\n3222222222222222222222 0 1 2\n");
   expect_input_error([&] { read_mesh(dir / "keyword.off"); }, {"keyword.off:1", "expected an OFF header keyword"});
   write_text(dir / "truncated.off", "COFF\n1 2 0\n0 0 0\n");
-  expect_input_error([&] { read_mesh(dir / "truncated.off"); }, {"truncated.off", "declares 2 faces but only 1"});
+  expect_input_error([&] { read_mesh(dir / "truncated.off"); }, {"truncated.off:3", "declares 1 vertices and 2 faces, but the file ends after 1 vertices and 0 faces"});
   // Found by fuzz_mesh: CGAL casts each index from a double, too (6e44, -1).
   write_text(dir / "index.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 666666666666666666666666666666666666666666661 2\n");
   expect_input_error([&] { read_mesh(dir / "index.off"); }, {"index.off:6", "face 0", "is not a whole number in [0, 3)"});
@@ -204,9 +205,12 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "negative.off"); }, {"negative.off:6", "vertex index '-1'"});
   // Found by fuzz_mesh: counts larger than the file can hold made CGAL allocate 12 GB.
   write_text(dir / "many.off", "OFF\n511111111 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2\n");
-  expect_input_error([&] { read_mesh(dir / "many.off"); }, {"many.off:2", "511111111 vertices are more than a file of"});
+  expect_input_error([&] { read_mesh(dir / "many.off"); }, {"many.off:2", "(511111111 vertices, 1 faces) are more than a file of"});
   write_text(dir / "many.ply", "ply\nformat ascii 1.0\nelement vertex 511111111\nproperty float x\nend_header\n0\n");
   expect_input_error([&] { read_mesh(dir / "many.ply"); }, {"many.ply:3", "element vertex: count 511111111 is more"});
+  // Found by fuzz_mesh: CGAL read an STOFF vertex line's texture coordinates unchecked.
+  write_text(dir / "texture.off", "STOFF\n4 0\n1 0 #0 01 0\n0 0 1\n 1 3");
+  expect_input_error([&] { read_mesh(dir / "texture.off"); }, {"texture.off:5", "vertex 1: expected three coordinates"});
   write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
   EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
