@@ -124,9 +124,12 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   if (ext == ".ply") check_ply_header(path);
   std::vector<std::vector<std::size_t>> polygons;
   soup.points.clear();
-  // Text OFF is read here (off_text_reader.h says why), the rest by CGAL.
-  bool read = ext == ".off" && read_text_off(path, soup.points, polygons);
-  if (!read) {
+  // OFF is read here (off_text_reader.h says why), PLY and OBJ by CGAL.
+  bool read = false;
+  if (ext == ".off") {
+    read_text_off(path, soup.points, polygons);
+    read = true;
+  } else {
     try {
       read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false));
     } catch (const std::length_error&) {

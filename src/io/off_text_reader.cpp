@@ -34,7 +34,7 @@ std::string excerpt(const std::string& line)
 
 } // namespace
 
-bool read_text_off(const std::filesystem::path& path, std::vector<Point_3>& points,
+void read_text_off(const std::filesystem::path& path, std::vector<Point_3>& points,
                    std::vector<std::vector<std::size_t>>& polygons)
 {
   std::ifstream in(path, std::ios::binary);
@@ -50,7 +50,9 @@ bool read_text_off(const std::filesystem::path& path, std::vector<Point_3>& poin
     for (std::string w; header.size() < 4 && words >> w;) {
       header.push_back(w);
       header_line.push_back(number);
-      if (header.size() == 2 && w == "BINARY") return false;
+      if (header.size() == 2 && w == "BINARY")
+        throw Input_error(path, number, "binary OFF is not supported (CGAL's reader of it is not safe on corrupted "
+                                        "input); expected a text OFF, or a PLY (binary PLY is read)");
     }
   }
   if (header.empty()) throw Input_error(path, "empty file, expected an OFF mesh");
@@ -58,7 +60,10 @@ bool read_text_off(const std::filesystem::path& path, std::vector<Point_3>& poin
   std::string k = keyword;
   for (const char* prefix : {"ST", "C", "N", "4", "n"})
     if (k.rfind(prefix, 0) == 0) {
-      if (*prefix == '4' || *prefix == 'n') return false; // not the 3D variants
+      if (*prefix == '4' || *prefix == 'n')
+        throw Input_error(path, header_line[0], internal::quoted(keyword.substr(0, 24)) +
+                                                  ": 4D and n-dimensional OFF are not supported, expected a 3D "
+                                                  "[ST][C][N]OFF");
       k.erase(0, std::char_traits<char>::length(prefix));
     }
   if (k != "OFF")
@@ -132,7 +137,6 @@ bool read_text_off(const std::filesystem::path& path, std::vector<Point_3>& poin
     }
     polygons.push_back(std::move(polygon));
   }
-  return true;
 }
 
 } // namespace internal

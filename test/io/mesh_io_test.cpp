@@ -211,6 +211,11 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   // Found by fuzz_mesh: CGAL read an STOFF vertex line's texture coordinates unchecked.
   write_text(dir / "texture.off", "STOFF\n4 0\n1 0 #0 01 0\n0 0 1\n 1 3");
   expect_input_error([&] { read_mesh(dir / "texture.off"); }, {"texture.off:5", "vertex 1: expected three coordinates"});
+  // Found by fuzz_mesh: CGAL's reader of the 4D variant indexed unchecked, too.
+  write_text(dir / "st4.off", "#OFF\nST4OFF\n1 1\n1:3 0 1\n");
+  expect_input_error([&] { read_mesh(dir / "st4.off"); }, {"st4.off:2", "4D and n-dimensional OFF are not supported"});
+  write_text(dir / "binary.off", "OFF BINARY\n");
+  expect_input_error([&] { read_mesh(dir / "binary.off"); }, {"binary.off:1", "binary OFF is not supported"});
   write_text(dir / "colors.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n1 1 0\n3 0 1 2 255 0 0\n");
   EXPECT_EQ(read_mesh(dir / "colors.off").number_of_faces(), 1u);
   // Found by test/fuzz/fuzz_mesh: a property before any element crashed CGAL's reader.
