@@ -169,6 +169,11 @@ Run add_label_command(CLI::App& app)
     o.solver.sweep_done = [solver_progress](int sweep, int max_sweeps, double energy) {
       solver_progress->update(std::size_t(sweep), std::size_t(max_sweeps), "energy " + std::to_string(energy));
     };
+    // The coarse and the fine solve each end their bar, before the next log line.
+    o.stage_done = [solver_progress](const char* stage) {
+      const std::string s = stage;
+      if (s == "coarse solve" || s == "fine solve") solver_progress->finish();
+    };
     if (o.histograms_from == Histogram_source::ground_truth && scene.gt_faces.empty())
       throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
 

@@ -33,6 +33,7 @@ void Progress::finish()
 {
   if (m_open) std::cerr << std::endl;
   m_open = false;
+  m_last_decile = -1;  // a later update() starts a new run of the stage
 }
 
 } // namespace sml::cli

@@ -68,6 +68,14 @@ TEST_F(Sml_progress, a_bar_on_a_terminal)
   EXPECT_NE(r.second.find("[sml] data term, views ["), std::string::npos) << r.second;
   EXPECT_NE(r.second.find("] 3/3"), std::string::npos) << r.second;
   EXPECT_NE(r.second.find("\x1b[K"), std::string::npos) << "the bar is redrawn in place";
+  // Every bar is ended before the next log line: the lines after the solves
+  // start at the beginning of a line, not behind the last sweep's bar.
+  for (const char* line : {"[sml] data term ", "[sml] energy ", "[sml] wrote "}) {
+    const std::size_t at = r.second.find(line);  // the bars read "[sml] data term, views [...]"
+    ASSERT_NE(at, std::string::npos) << line << " not in:\n" << r.second;
+    ASSERT_GT(at, 0u);
+    EXPECT_EQ(r.second[at - 1], '\n') << "'" << line << "' does not start a line:\n" << r.second;
+  }
 }
 
 TEST_F(Sml_progress, nothing_with_quiet)
