@@ -5,6 +5,8 @@
 #include <sml/io/colmap_binary.h>
 #include <sml/io/scene_io.h>
 
+#include "io/colmap_cameras.h"
+
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -187,18 +189,8 @@ std::vector<View> read_colmap_binary(const std::filesystem::path& cameras_bin, c
 
 void write_colmap_binary(const std::filesystem::path& sparse_dir, const std::vector<View>& views)
 {
-  std::error_code ec;
-  std::filesystem::create_directories(sparse_dir, ec);
-  if (ec) throw Output_error(sparse_dir.string() + ": cannot be created: " + ec.message());
-  std::map<int, const Camera*> cameras;
-  for (const View& v : views) {
-    auto [it, inserted] = cameras.emplace(v.camera.id, &v.camera);
-    const Camera& c = *it->second;
-    if (!inserted && (c.model != v.camera.model || c.width != v.camera.width || c.height != v.camera.height ||
-                      c.params != v.camera.params))
-      throw std::invalid_argument("write_colmap_binary: two different cameras share camera_id " +
-                                  std::to_string(v.camera.id));
-  }
+  internal::make_sparse_dir(sparse_dir);
+  const std::map<int, const Camera*> cameras = internal::distinct_cameras(views, "write_colmap_binary");
   std::string cam_out;
   put(cam_out, std::uint64_t(cameras.size()));
   for (const auto& [id, cam] : cameras) {

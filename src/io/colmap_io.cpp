@@ -4,6 +4,7 @@
 #include <sml/error.h>
 #include <sml/io/scene_io.h>
 
+#include "io/colmap_cameras.h"
 #include "io/text_parsing.h"
 
 #include <cmath>
@@ -143,21 +144,9 @@ std::vector<View> read_colmap_text(const std::filesystem::path& cameras_txt, con
 
 void write_colmap_text(const std::filesystem::path& sparse_dir, const std::vector<View>& views)
 {
-  std::error_code ec;
-  std::filesystem::create_directories(sparse_dir, ec);
-  if (ec) throw Output_error(sparse_dir.string() + ": cannot be created: " + ec.message());
+  internal::make_sparse_dir(sparse_dir);
+  const std::map<int, const Camera*> cameras = internal::distinct_cameras(views, "write_colmap_text");
 
-  std::map<int, const Camera*> cameras;
-  for (const View& v : views) {
-    auto [it, inserted] = cameras.emplace(v.camera.id, &v.camera);
-    if (!inserted) {
-      const Camera& c = *it->second;
-      if (c.model != v.camera.model || c.width != v.camera.width || c.height != v.camera.height ||
-          c.params != v.camera.params)
-        throw std::invalid_argument("write_colmap_text: two different cameras share CAMERA_ID " +
-                                    std::to_string(v.camera.id));
-    }
-  }
   std::ostringstream cam_out;
   cam_out << std::setprecision(std::numeric_limits<double>::max_digits10);
   cam_out << "# Camera list with one line of data per camera:\n"

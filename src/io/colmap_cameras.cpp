@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "io/colmap_cameras.h"
+
+#include <sml/error.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace sml {
+namespace internal {
+
+void make_sparse_dir(const std::filesystem::path& sparse_dir)
+{
+  std::error_code ec;
+  std::filesystem::create_directories(sparse_dir, ec);
+  if (ec) throw Output_error(sparse_dir.string() + ": cannot be created: " + ec.message());
+}
+
+std::map<int, const Camera*> distinct_cameras(const std::vector<View>& views, const char* who)
+{
+  std::map<int, const Camera*> cameras;
+  for (const View& v : views) {
+    auto [it, inserted] = cameras.emplace(v.camera.id, &v.camera);
+    const Camera& c = *it->second;
+    if (!inserted && (c.model != v.camera.model || c.width != v.camera.width || c.height != v.camera.height ||
+                      c.params != v.camera.params))
+      throw std::invalid_argument(std::string(who) + ": two different cameras share camera id " +
+                                  std::to_string(v.camera.id));
+  }
+  return cameras;
+}
+
+} // namespace internal
+} // namespace sml
