@@ -15,6 +15,7 @@
 #include <sml/data_term.h>
 #include <sml/evaluation.h>
 #include <sml/io/scene_io.h>
+#include <sml/internal/cgal_alpha_expansion_input.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/mrf/mesh_potts_graph.h>
@@ -95,23 +96,17 @@ template <typename Tag>
 nlohmann::json solve_with_cgal(const char* name, const Potts_problem& p, const std::vector<int>& start, Tag tag)
 {
   // CGAL's vector API; the copies are made outside the timed region.
-  std::vector<std::pair<std::size_t, std::size_t>> edges;
-  edges.reserve(p.edges.size());
-  for (const auto& e : p.edges) edges.emplace_back(e[0], e[1]);
-  std::vector<std::vector<double>> cost(p.num_labels, std::vector<double>(p.num_nodes));
-  for (std::size_t v = 0; v < p.num_nodes; ++v)
-    for (int l = 0; l < p.num_labels; ++l) cost[l][v] = p.unary_cost(v, l);
-  std::vector<std::size_t> labels(start.begin(), start.end());
+  sml::internal::Cgal_alpha_expansion_input in = sml::internal::cgal_alpha_expansion_input(p, start);
   rusage u0{}, u1{};
   getrusage(RUSAGE_SELF, &u0);
   Stopwatch wall;
-  CGAL::alpha_expansion_graphcut(edges, p.weights, cost, labels, tag);
+  CGAL::alpha_expansion_graphcut(in.edges, p.weights, in.cost, in.labels, tag);
   const double seconds = wall.seconds();
   getrusage(RUSAGE_SELF, &u1);
   return {{"solver", name},
           {"wall", seconds},
           {"cpu", cpu_seconds(u1) - cpu_seconds(u0)},
-          {"energy", potts_energy(p, std::vector<int>(labels.begin(), labels.end()))}};
+          {"energy", potts_energy(p, std::vector<int>(in.labels.begin(), in.labels.end()))}};
 }
 
 /// The child: `sml label` with the library's default options, through the

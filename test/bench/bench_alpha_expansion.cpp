@@ -20,6 +20,7 @@
 
 #include "mrf/synthetic_mrf.h"
 
+#include <sml/internal/cgal_alpha_expansion_input.h>
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/mrf/mesh_potts_graph.h>
 
@@ -74,15 +75,9 @@ template <typename Tag>
 Run run_cgal(const std::string& name, const Potts_problem& p, const std::vector<int>& start, Tag tag)
 {
   // The input in CGAL's vector API, prepared outside the timed region.
-  std::vector<std::pair<std::size_t, std::size_t>> edges;
-  edges.reserve(p.edges.size());
-  for (const auto& e : p.edges) edges.emplace_back(e[0], e[1]);
-  std::vector<std::vector<double>> cost(p.num_labels, std::vector<double>(p.num_nodes));
-  for (std::size_t v = 0; v < p.num_nodes; ++v)
-    for (int l = 0; l < p.num_labels; ++l) cost[l][v] = p.unary_cost(v, l);
-  std::vector<std::size_t> labels(start.begin(), start.end());
-  Run run = timed(name, [&](Run&) { CGAL::alpha_expansion_graphcut(edges, p.weights, cost, labels, tag); });
-  run.energy = potts_energy(p, std::vector<int>(labels.begin(), labels.end()));
+  sml::internal::Cgal_alpha_expansion_input in = sml::internal::cgal_alpha_expansion_input(p, start);
+  Run run = timed(name, [&](Run&) { CGAL::alpha_expansion_graphcut(in.edges, p.weights, in.cost, in.labels, tag); });
+  run.energy = potts_energy(p, std::vector<int>(in.labels.begin(), in.labels.end()));
   return run;
 }
 

@@ -6,6 +6,7 @@
 // grid and torus meshes with varying normals, noisy unaries on a mesh dual,
 // and the reference solve by CGAL::alpha_expansion_graphcut on the same input.
 
+#include <sml/internal/cgal_alpha_expansion_input.h>
 #include <sml/mesh.h>
 #include <sml/mrf/potts_problem.h>
 
@@ -121,15 +122,9 @@ inline void add_noisy_unaries(Potts_problem& p, const std::vector<Eigen::Vector3
 template <typename Tag = CGAL::Alpha_expansion_boost_adjacency_list_tag>
 std::vector<int> cgal_alpha_expansion(const Potts_problem& p, const std::vector<int>& start, Tag tag = Tag())
 {
-  std::vector<std::pair<std::size_t, std::size_t>> edges;
-  edges.reserve(p.edges.size());
-  for (const auto& e : p.edges) edges.emplace_back(e[0], e[1]);
-  std::vector<std::vector<double>> cost(p.num_labels, std::vector<double>(p.num_nodes));
-  for (std::size_t v = 0; v < p.num_nodes; ++v)
-    for (int l = 0; l < p.num_labels; ++l) cost[l][v] = p.unary_cost(v, l);
-  std::vector<std::size_t> labels(start.begin(), start.end());
-  CGAL::alpha_expansion_graphcut(edges, p.weights, cost, labels, tag);
-  return std::vector<int>(labels.begin(), labels.end());
+  sml::internal::Cgal_alpha_expansion_input in = sml::internal::cgal_alpha_expansion_input(p, start);
+  CGAL::alpha_expansion_graphcut(in.edges, p.weights, in.cost, in.labels, tag);
+  return std::vector<int>(in.labels.begin(), in.labels.end());
 }
 
 } // namespace test
