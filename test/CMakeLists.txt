@@ -23,7 +23,8 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
     target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(test_${stage} PRIVATE
       SML_TEST_DATA_DIR="${SML_TEST_DATA_DIR}"
-      SML_BINARY_DIR="${PROJECT_BINARY_DIR}")
+      SML_BINARY_DIR="${PROJECT_BINARY_DIR}"
+      SML_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     gtest_discover_tests(test_${stage} DISCOVERY_TIMEOUT 120
       PROPERTIES LABELS ${stage})
   endif()

@@ -12,14 +12,12 @@
 // scaling exponent (least-squares fit of log t = a + b log N).
 #include "command.h"
 
-#include <sml/data_term.h>
 #include <sml/evaluation.h>
 #include <sml/io/scene_io.h>
 #include <sml/internal/cgal_alpha_expansion_input.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
-#include <sml/mrf/mesh_potts_graph.h>
-#include <sml/priors/local_normal_prior.h>
+#include <sml/mrf/potts_solver.h>
 #include <sml/visibility.h>
 
 // The MaxFlow backend is GPL code of CGAL's segmentation package: used here, in
@@ -109,8 +107,38 @@ nlohmann::json solve_with_cgal(const char* name, const Potts_problem& p, const s
           {"energy", potts_energy(p, std::vector<int>(in.labels.begin(), in.labels.end()))}};
 }
 
+/// The solvers compared on the run's own fine MRF, each from the same start
+/// (the argmin of the unaries): sml's with double and float capacities, and
+/// CGAL's alpha_expansion_graphcut with its two backends.
+nlohmann::json compare_solvers(const Potts_problem& fine, const Alpha_expansion_options& options)
+{
+  nlohmann::json s = nlohmann::json::array();
+  const std::vector<int> start = argmin_unary_labels(fine);
+  for (const auto precision : {Capacity_precision::double_precision, Capacity_precision::single_precision}) {
+    Alpha_expansion_options so = options;
+    so.sweep_done = nullptr;
+    so.capacity_precision = precision;
+    std::vector<int> l = start;
+    rusage u0{}, u1{};
+    getrusage(RUSAGE_SELF, &u0);
+    Stopwatch wall;
+    const Alpha_expansion_result ar = alpha_expansion(fine, l, so);
+    const double seconds = wall.seconds();
+    getrusage(RUSAGE_SELF, &u1);
+    s.push_back({{"solver", precision == Capacity_precision::double_precision ? "sml double" : "sml float"},
+                 {"wall", seconds}, {"cpu", cpu_seconds(u1) - cpu_seconds(u0)}, {"energy", ar.energy},
+                 {"sweeps", ar.sweeps}});
+  }
+  s.push_back(solve_with_cgal("CGAL adjacency_list", fine, start, CGAL::Alpha_expansion_boost_adjacency_list_tag()));
+  s.push_back(solve_with_cgal("CGAL MaxFlow", fine, start, CGAL::Alpha_expansion_MaxFlow_tag()));
+  return s;
+}
+
 /// The child: `sml label` with the library's default options, through the
 /// same label_scene() call, each stage timed by Labeling_options::stage_done.
+/// With `solvers`, the pipeline's fine MRF is also handed to every solver of
+/// compare_solvers, through the pipeline's solver seam (Labeling_options::
+/// solver_backend), in a run of its own.
 int run_stages(const std::filesystem::path& scene_dir, const std::filesystem::path& out_dir,
                const std::filesystem::path& json_path, bool solvers)
 {
@@ -123,6 +151,19 @@ int run_stages(const std::filesystem::path& scene_dir, const std::filesystem::pa
 
   Labeling_options o;
   o.stage_done = [&timer](const char* stage) { timer.stop(stage); };
+  nlohmann::json compared;
+  double start_energy = 0;
+  if (solvers) {
+    const Potts_solver ours = potts_solver(Sml_alpha_expansion_tag());
+    o.solver_backend = {"sml, compared", [&, ours](const Potts_problem& p, std::vector<int>& labels,
+                                                  const Alpha_expansion_options& so, Solve_stage stage) {
+                          if (stage == Solve_stage::fine) {
+                            compared = compare_solvers(p, so);
+                            start_energy = potts_energy(p, argmin_unary_labels(p));
+                          }
+                          return ours.solve(p, labels, so, stage);
+                        }};
+  }
   const Scene_labeling result = label_scene(scene, o);
   timer.restart();  // the energy terms summed after the fine solve are not a stage
   write_labeled_ply(out_dir / "labeled.ply", scene.mesh, scene.origin, result.labels, scene.classes);
@@ -140,50 +181,9 @@ int run_stages(const std::filesystem::path& scene_dir, const std::filesystem::pa
   report["prior_seconds"] = r.prior_seconds;
   report["coarse"] = {{"energy", r.coarse.energy}, {"sweeps", r.coarse.sweeps}};
   report["fine"] = {{"energy", r.fine.energy}, {"sweeps", r.fine.sweeps}};
-
   if (solvers) {
-    // The fine MRF of the run rebuilt from its pieces (pipeline/label_views.cpp:
-    // unary = E_data + mu1 E_norm, weights mu3 + mu2 disc), every solver from the
-    // same start (argmin of the unaries), outside the stage table.
-    const Visibility_context visibility(scene.mesh);
-    const Face_geometry g = compute_face_geometry(scene.mesh, visibility.triangles());
-    Potts_problem fine = mesh_potts_problem(scene.mesh, g.normals, r.weights.mu2, r.weights.mu3);
-    const int C = scene.num_classes();
-    fine.num_labels = C;
-    const Class_evidence evidence = accumulate_class_evidence(scene.views, C, visibility, o.data);
-    const std::vector<float> costs = data_costs(evidence, o.data_epsilon);
-    std::vector<int> coarse;
-    {
-      Potts_problem p = mesh_potts_problem(scene.mesh, g.normals, 0.0, o.coarse_smoothness);
-      p.num_labels = C;
-      p.unary.assign(costs.begin(), costs.end());
-      alpha_expansion(p, coarse, o.solver);
-    }
-    const std::vector<float> prior = local_normal_prior(g.normals, g.centroids, coarse, C, o.local);
-    fine.unary.resize(costs.size());
-    for (std::size_t i = 0; i < costs.size(); ++i) fine.unary[i] = costs[i] + float(r.weights.mu1) * prior[i];
-    nlohmann::json s = nlohmann::json::array();
-    const std::vector<int> start = argmin_unary_labels(fine);
-    for (const auto precision : {Capacity_precision::double_precision, Capacity_precision::single_precision}) {
-      Alpha_expansion_options so = o.solver;
-      so.capacity_precision = precision;
-      std::vector<int> l = start;
-      rusage u0{}, u1{};
-      getrusage(RUSAGE_SELF, &u0);
-      Stopwatch wall;
-      const Alpha_expansion_result ar = alpha_expansion(fine, l, so);
-      const double seconds = wall.seconds();
-      getrusage(RUSAGE_SELF, &u1);
-      s.push_back({{"solver", precision == Capacity_precision::double_precision ? "sml double" : "sml float"},
-                   {"wall", seconds}, {"cpu", cpu_seconds(u1) - cpu_seconds(u0)}, {"energy", ar.energy},
-                   {"sweeps", ar.sweeps}});
-    }
-    s.push_back(solve_with_cgal("CGAL adjacency_list", fine, start, CGAL::Alpha_expansion_boost_adjacency_list_tag()));
-    s.push_back(solve_with_cgal("CGAL MaxFlow", fine, start, CGAL::Alpha_expansion_MaxFlow_tag()));
-    // The rebuilt problem is the run's: the pipeline's labels have the pipeline's energy on it.
-    report["solver_problem_check"] = potts_energy(fine, result.labels) / r.fine.energy;
-    report["start_energy"] = potts_energy(fine, start);
-    report["solvers"] = s;
+    report["start_energy"] = start_energy;
+    report["solvers"] = compared;
   }
   write_json(json_path, report);
   return int(exit_ok);
@@ -476,8 +476,7 @@ Run add_bench_command(CLI::App& app)
                              (cache / (stem + ".solvers.log")).string());
         nlohmann::json j = nlohmann::json::parse(read_text(json));
         results.back().solvers = j["solvers"];
-        runs.push_back({{"scene", stem}, {"solvers", j["solvers"]}, {"start_energy", j["start_energy"]},
-                        {"solver_problem_check", j["solver_problem_check"]}});
+        runs.push_back({{"scene", stem}, {"solvers", j["solvers"]}, {"start_energy", j["start_energy"]}});
       }
       if (a->verify) {
         const std::filesystem::path out = cache / (stem + ".label");

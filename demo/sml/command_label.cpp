@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// sml label --scene DIR --out DIR [--method mrf|argmax] [--prior local|none|gravity|global] ...
+// sml label --scene DIR --out DIR [--method mrf|argmax] [--prior NAME] ... (sml label --help)
 #include "command.h"
 #include "progress.h"
 #include "memory_estimate.h"
 #include "report_json.h"
+#include "option_names.h"
 #include "view_overlays.h"
 
 #include <sml/atomic_file.h>
@@ -43,28 +44,25 @@ void apply_orientation_override(const std::string& spec, std::vector<Class_info>
 
 Run add_label_command(CLI::App& app)
 {
+  // Every default below is the library's: the flags are bound to the fields of
+  // a default Labeling_options, or show its values (capture_default_str), so
+  // that `sml label` and label_scene() agree without a copied number.
   struct Args
   {
     std::filesystem::path scene, out, cameras;
-    std::string method = "mrf", prior = prior_name(Labeling_options().prior), backend = "rasterize";
-    // The library's default, so that `sml label` and label_scene() agree.
-    std::string normalization =
-      Local_prior_options().normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class";
-    std::string histograms_from = "coarse";
-    std::optional<double> mu1, mu2, mu3, cell_size, cell_fraction;
-    int azimuth_bins = 16, inclination_bins = 8, max_sweeps = 20;
-    double tolerance = 1e-6;
-    std::vector<double> up{0.0, 0.0, 1.0};
-    float hard_confidence = 0.9f;
-    bool cull_back_faces = false;
-    bool overlays = false;
+    Labeling_options o;
+    std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
+    std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
+    std::vector<double> up{o.up.x(), o.up.y(), o.up.z()};
     std::vector<std::string> orientations;
     std::string max_memory;
-    Robust_prior_options robust;
-    std::string robust_agreement = Robust_prior_options().require_agreement ? "on" : "off";
-    std::string robust_multiscale = Robust_prior_options().multiscale ? "on" : "off";
+    std::string robust_agreement = o.robust.require_agreement ? "on" : "off";
+    std::string robust_multiscale = o.robust.multiscale ? "on" : "off";
+    bool overlays = false;
+    std::string solver = solver_or_default(o.solver_backend).name;
   };
   auto a = std::make_shared<Args>();
+  Labeling_options& o = a->o;
   CLI::App* cmd = app.add_subcommand("label", "Label the faces of a scene's mesh");
   cmd->add_option("--scene", a->scene, "Scene folder (doc/scene_format.md)")->required();
   cmd->add_option("--out", a->out, "Output folder: labeled.ply, labeled.obj/.mtl, labels.txt, report.json")->required();
@@ -72,42 +70,55 @@ Run add_label_command(CLI::App& app)
   // --config FILE.json is the program's (main.cpp): its keys fill these options.
   CLI::Option* config = app.get_config_ptr();
   cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
-    ->check(CLI::IsMember({"mrf", "argmax"}))->capture_default_str();
-  cmd->add_option("--prior", a->prior, "Orientation prior")
-    ->check(CLI::IsMember({"local", "none", "gravity", "global", "robust"}))->capture_default_str();
-  cmd->add_option("--robust-confidence", a->robust.confidence_exponent,
+    ->check(CLI::IsMember(choices(o.method)))->capture_default_str();
+  // The choices and their help follow the prior registry (priors/prior_registry.h).
+  std::vector<std::string> prior_names;
+  std::string prior_help = "Orientation prior:";
+  for (const Prior_entry* e : registered_priors()) {
+    prior_names.push_back(e->name);
+    prior_help += "\n  " + e->name + ": " + e->description;
+  }
+  cmd->add_option("--prior", a->prior, prior_help)->check(CLI::IsMember(prior_names))->capture_default_str();
+  cmd->add_option("--robust-confidence", o.robust.confidence_exponent,
                   "Robust prior: exponent of the data-term posterior margin in a facet's weight (0 = every facet 1)")
     ->check(CLI::Range(0.0, 16.0))->capture_default_str();
   cmd->add_option("--robust-agreement", a->robust_agreement,
                   "Robust prior: on = leave out facets whose coarse label is not their data argmin")
     ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  cmd->add_option("--robust-pseudo-count", a->robust.pseudo_count,
+  cmd->add_option("--robust-pseudo-count", o.robust.pseudo_count,
                   "Robust prior: shrinkage of a cell's histograms towards larger cells, in facets (0 = none)")
     ->check(CLI::Range(0.0, 1e9))->capture_default_str();
   cmd->add_option("--robust-multiscale", a->robust_multiscale,
                   "Robust prior: on = blend through cells of 2, 4, ... times the edge; off = the cell and the scene")
     ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  cmd->add_option("--mu1", a->mu1, "Weight of the prior (default: per prior, see the manual)");
-  cmd->add_option("--mu2", a->mu2, "Weight of the discontinuity term");
-  cmd->add_option("--mu3", a->mu3, "Weight of the Potts smoothness term");
-  auto* cs = cmd->add_option("--cell-size", a->cell_size, "Lattice cell edge, in scene units")->check(CLI::PositiveNumber);
-  cmd->add_option("--cell-fraction", a->cell_fraction, "Lattice cell edge as a fraction of the largest bounding-box extent (default 0.15)")
-    ->check(CLI::Range(1e-6, 1.0))->excludes(cs);
-  cmd->add_option("--azimuth-bins", a->azimuth_bins, "Azimuth histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
-  cmd->add_option("--inclination-bins", a->inclination_bins, "Inclination histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
+  cmd->add_option("--mu1", o.mu1, "Weight of the prior (default: per prior, see the manual)");
+  cmd->add_option("--mu2", o.mu2, "Weight of the discontinuity term");
+  cmd->add_option("--mu3", o.mu3, "Weight of the Potts smoothness term");
+  auto* cs = cmd->add_option("--cell-size", o.local.cell_size, "Lattice cell edge, in scene units (default: --cell-fraction)")
+               ->check(CLI::PositiveNumber);
+  cmd->add_option("--cell-fraction", o.local.cell_fraction, "Lattice cell edge as a fraction of the largest bounding-box extent")
+    ->check(CLI::Range(1e-6, 1.0))->excludes(cs)->capture_default_str();
+  cmd->add_option("--azimuth-bins", o.local.azimuth_bins, "Azimuth histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
+  cmd->add_option("--inclination-bins", o.local.inclination_bins, "Inclination histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
   cmd->add_option("--normalization", a->normalization, "Local histograms: per-class = p(n|l,cell), per-cell = p(n,l|cell)")
-    ->check(CLI::IsMember({"per-class", "per-cell"}))->capture_default_str();
+    ->check(CLI::IsMember(choices(o.local.normalization)))->capture_default_str();
   cmd->add_option("--histograms-from", a->histograms_from, "coarse (the method) or gt (oracle from gt_faces.txt, analysis only)")
-    ->check(CLI::IsMember({"coarse", "gt"}))->capture_default_str();
+    ->check(CLI::IsMember(choices(o.histograms_from)))->capture_default_str();
   cmd->add_option("--orientation", a->orientations,
                  "Gravity prior: CLASS=up|down|horizontal|none, overrides classes.txt (repeatable)");
   cmd->add_option("--up", a->up, "Up vector of the gravity prior")->expected(3)->capture_default_str();
-  cmd->add_option("--max-sweeps", a->max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--tolerance", a->tolerance, "Stop when a sweep lowers the energy by less than this fraction")->capture_default_str();
-  cmd->add_option("--hard-confidence", a->hard_confidence, "Likelihood of the labelled class in hard-label PNGs")
+  cmd->add_option("--solver", a->solver,
+                  "MRF solver: sml (alpha-expansion on Boost max-flow) or cgal (CGAL's alpha_expansion_graphcut, a "
+                  "reference: it sweeps until no move helps and ignores --max-sweeps and --tolerance)")
+    ->check(CLI::IsMember({potts_solver(Sml_alpha_expansion_tag()).name, potts_solver(Cgal_alpha_expansion_tag()).name}))
+    ->capture_default_str();
+  cmd->add_option("--max-sweeps", o.solver.max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--tolerance", o.solver.relative_tolerance, "Stop when a sweep lowers the energy by less than this fraction")->capture_default_str();
+  cmd->add_option("--hard-confidence", o.data.hard_confidence, "Likelihood of the labelled class in hard-label PNGs")
     ->check(CLI::Range(0.0, 1.0))->capture_default_str();
-  cmd->add_option("--visibility", a->backend, "Visibility backend")->check(CLI::IsMember({"rasterize", "ray-cast"}))->capture_default_str();
-  cmd->add_flag("--cull-back-faces", a->cull_back_faces, "Facets facing away from a camera are not seen by it");
+  cmd->add_option("--visibility", a->backend, "Visibility backend")
+    ->check(CLI::IsMember(choices(o.data.visibility.backend)))->capture_default_str();
+  cmd->add_flag("--cull-back-faces", o.data.visibility.cull_back_faces, "Facets facing away from a camera are not seen by it");
   cmd->add_flag("--overlays", a->overlays,
                 "Write overlays/<stem>.png per view: likelihood argmax | labeled mesh | disagreement");
   cmd->add_option("--max-memory", a->max_memory,
@@ -138,28 +149,16 @@ Run add_label_command(CLI::App& app)
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");
 
-    Labeling_options o;
-    o.method = a->method == "argmax" ? Labeling_method::argmax : Labeling_method::mrf;
-    parse_prior(a->prior, o.prior);
-    o.mu1 = a->mu1;
-    o.mu2 = a->mu2;
-    o.mu3 = a->mu3;
-    if (a->cell_size) o.local.cell_size = *a->cell_size;
-    if (a->cell_fraction) o.local.cell_fraction = *a->cell_fraction;
-    o.local.azimuth_bins = a->azimuth_bins;
-    o.local.inclination_bins = a->inclination_bins;
-    o.robust = a->robust;
+    Labeling_options o = a->o;
+    o.method = from_word(a->method, o.method);
+    o.prior = a->prior;
     o.robust.require_agreement = a->robust_agreement == "on";
     o.robust.multiscale = a->robust_multiscale == "on";
-    o.local.normalization = a->normalization == "per-cell" ? Histogram_normalization::per_cell
-                                                           : Histogram_normalization::per_class;
-    o.histograms_from = a->histograms_from == "gt" ? Histogram_source::ground_truth : Histogram_source::coarse;
+    o.local.normalization = from_word(a->normalization, o.local.normalization);
+    o.histograms_from = from_word(a->histograms_from, o.histograms_from);
     o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
-    o.solver.max_sweeps = a->max_sweeps;
-    o.solver.relative_tolerance = a->tolerance;
-    o.data.hard_confidence = a->hard_confidence;
-    o.data.visibility.backend = a->backend == "ray-cast" ? Visibility_backend::ray_cast : Visibility_backend::rasterize;
-    o.data.visibility.cull_back_faces = a->cull_back_faces;
+    o.data.visibility.backend = from_word(a->backend, o.data.visibility.backend);
+    if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
     auto data_progress = std::make_shared<Progress>("data term, views");
     o.data.progress = [data_progress](std::size_t done, std::size_t n) {
       data_progress->update(done, n);

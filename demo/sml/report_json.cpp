@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "report_json.h"
 
+#include "option_names.h"
+
+#include <sml/priors/prior_registry.h>
+
 namespace sml::cli {
 
 nlohmann::json class_names_json(const std::vector<Class_info>& classes)
@@ -21,8 +25,8 @@ nlohmann::json solve_json(const Alpha_expansion_result& r)
 nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_report& r)
 {
   nlohmann::json j;
-  j["method"] = o.method == Labeling_method::mrf ? "mrf" : "argmax";
-  j["prior"] = prior_name(o.prior);
+  j["method"] = word(o.method);
+  j["prior"] = o.prior.name();
   j["mu1"] = r.weights.mu1;
   j["mu2"] = r.weights.mu2;
   j["mu3"] = r.weights.mu3;
@@ -33,19 +37,23 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
                 {"cell_size_used", r.local.cell_size},
                 {"azimuth_bins", o.local.azimuth_bins},
                 {"inclination_bins", o.local.inclination_bins},
-                {"normalization", o.local.normalization == Histogram_normalization::per_cell ? "per-cell" : "per-class"},
+                {"normalization", word(o.local.normalization)},
                 {"epsilon", o.local.epsilon}};
-  if (o.prior == Prior_kind::robust)
-    j["robust"] = {{"confidence_exponent", o.robust.confidence_exponent},
-                   {"require_agreement", o.robust.require_agreement},
-                   {"pseudo_count", o.robust.pseudo_count},
-                   {"multiscale", o.robust.multiscale}};
-  j["histograms_from"] = o.histograms_from == Histogram_source::coarse ? "coarse" : "gt";
+  // A prior's own options, under its name (e.g. "robust"), from its registry entry.
+  const Prior_entry& prior = o.prior.entry();
+  if (prior.parameters) {
+    nlohmann::json p = nlohmann::json::object();
+    for (const Prior_parameter& v : prior.parameters(o))
+      p[v.key] = v.is_bool ? nlohmann::json(v.number != 0.0) : nlohmann::json(v.number);
+    j[prior.name] = p;
+  }
+  j["histograms_from"] = word(o.histograms_from);
   j["up"] = {o.up.x(), o.up.y(), o.up.z()};
+  j["solver"] = solver_or_default(o.solver_backend).name;
   j["max_sweeps"] = o.solver.max_sweeps;
   j["tolerance"] = o.solver.relative_tolerance;
   j["hard_confidence"] = o.data.hard_confidence;
-  j["visibility"] = o.data.visibility.backend == Visibility_backend::rasterize ? "rasterize" : "ray-cast";
+  j["visibility"] = word(o.data.visibility.backend);
   j["cull_back_faces"] = o.data.visibility.cull_back_faces;
   return j;
 }

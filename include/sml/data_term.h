@@ -12,12 +12,14 @@
 /// costs bounded; \f$\varepsilon\f$ floors classes that no pixel supports.
 
 #include <sml/io/likelihood_io.h>
+#include <sml/likelihood_source.h>
 #include <sml/scene.h>
 #include <sml/visibility.h>
 
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,9 @@ namespace sml {
 struct Data_term_options
 {
   Visibility_options visibility;
+  /// Where the views' scores come from; null: their files
+  /// (File_likelihood_source with `palette`).
+  std::shared_ptr<const Likelihood_source> likelihoods;
   /// Confidence given to the labelled class of a hard-label PNG.
   float hard_confidence = 0.9f;
   /// Class colours, for likelihood PNGs that are colour-palette segmentations
@@ -62,13 +67,14 @@ struct Class_evidence
 };
 
 /// Streams the `views` (at most a few likelihood images in memory at
-/// once, one per TBB worker in flight), renders each view's face-ID buffer at
+/// once, one per TBB worker in flight; each asked of `options.likelihoods`),
+/// renders each view's face-ID buffer at
 /// the resolution of its likelihood image (intrinsics scaled when it differs
 /// from the camera's by a uniform factor), and sums the likelihoods per facet.
 /// The views are reduced in their order in the scene, so the result is the
 /// same whatever the number of threads.
-/// \throws Input_error for a missing or malformed likelihood file, or one whose
-/// size is not a uniform scaling of the camera's.
+/// \throws Input_error for a missing or malformed likelihood file (or what the
+/// source refuses), or scores whose size is not a uniform scaling of the camera's.
 Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num_classes,
                                          const Visibility_context& visibility,
                                          const Data_term_options& options = Data_term_options());

@@ -6,20 +6,12 @@
 /// The labeling as CGAL-style free functions over any model of `FaceListGraph`
 /// that is a triangle mesh (`CGAL::Surface_mesh`, `CGAL::Polyhedron_3`, ...),
 /// with CGAL named parameters. The mesh is read through its property maps
-/// once, into flat arrays in face-index order, and the compiled stages run on
-/// those; the labels are written into the user's face property map.
-///
-/// Named parameters (CGAL's, from `CGAL::parameters`):
-/// - `face_index_map`: a face -> 0..F-1 map (default: the mesh's, initialised if needed);
-///   it decides which entry of a cost table belongs to which face
-/// - `vertex_point_map` (default `boost::get(CGAL::vertex_point, tm)`)
-/// - `face_normal_map`: unit face normals (default: computed from the points)
-/// - `geom_traits`: a model of `Kernel` matching the points (default: from the point type)
-///
-/// and sml's (named_parameters.h): `mu1`, `mu2`, `mu3`, `prior`, `method`,
-/// `cell_size`, `azimuth_bins`, `inclination_bins`, `threads`, `labeling_options`.
+/// once, into flat arrays in face-index order; the stages run on those
+/// (internal::run_labeling, the pipeline every entry point shares), and the
+/// labels are written into the user's face property map.
 
 #include <sml/data_term.h>
+#include <sml/internal/run_labeling.h>
 #include <sml/label_faces.h>
 #include <sml/named_parameters.h>
 #include <sml/visibility.h>
@@ -27,28 +19,36 @@
 #include <CGAL/boost/graph/helpers.h>
 #include <CGAL/boost/graph/iterator.h>
 #include <CGAL/boost/graph/named_params_helper.h>
-#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
 #include <tbb/task_arena.h>
 
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
 namespace sml {
 
-namespace internal {
-/// A `Surface_mesh` with the points and triangles of `triangles`, face i being
-/// triangle i (the visibility stage renders a `Mesh`).
-/// \throws std::invalid_argument if the triangles do not form a polygon mesh
-Mesh mesh_from_triangle_arrays(const Triangle_arrays& triangles);
-} // namespace internal
-
 /// The vertices and triangles of `tm` as flat arrays; triangle i is the face
 /// of index i in the face index map.
 /// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
-/// \tparam NamedParameters a sequence of named parameters: `face_index_map`, `vertex_point_map`, `geom_traits`
+/// \tparam NamedParameters a sequence of \ref bgl_namedparameters "Named Parameters"
 /// \param tm the mesh
-/// \param np optional named parameters
+/// \param np an optional sequence of named parameters among the ones listed below
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map}
+///     \cgalParamDescription{a property map associating points to the vertices of `tm`}
+///     \cgalParamDefault{`boost::get(CGAL::vertex_point, tm)`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{vertex_index_map}
+///     \cgalParamDescription{a property map associating to each vertex of `tm` a unique index in `[0, num_vertices(tm))`}
+///     \cgalParamDefault{an automatically indexed internal map}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{face_index_map}
+///     \cgalParamDescription{a property map associating to each face of `tm` a unique index in `[0, num_faces(tm))`;
+///       it decides which row of a cost table, which label, belongs to which face}
+///     \cgalParamDefault{an automatically indexed internal map}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \returns the points (as doubles) and the triangles
 /// \throws std::invalid_argument if a face is not a triangle
 template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
@@ -76,72 +76,39 @@ Triangle_arrays face_graph_triangle_arrays(const TriangleMesh& tm, const NamedPa
   return out;
 }
 
-/// The geometry the MRF needs (normals, centroids, areas, face adjacency), read
-/// through the property maps. The adjacency has one pair per interior edge.
-/// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
-/// \tparam NamedParameters `face_index_map`, `vertex_point_map`, `face_normal_map`, `geom_traits`
-/// \param tm the mesh
-/// \param triangles `face_graph_triangle_arrays(tm, np)`
-/// \param np optional named parameters
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
-Face_geometry face_graph_geometry(const TriangleMesh& tm, const Triangle_arrays& triangles,
-                                  const NamedParameters& np = parameters::default_values())
+namespace internal {
+
+/// The face pairs of `tm` that share an interior edge, in edge order.
+template <typename TriangleMesh, typename NamedParameters>
+Face_adjacency face_graph_adjacency(const TriangleMesh& tm, const NamedParameters& np)
 {
-  using CGAL::parameters::get_parameter;
   const auto fim = CGAL::get_initialized_face_index_map(tm, np);
-  Face_geometry g;
-  const auto normal_map = get_parameter(np, CGAL::internal_np::face_normal);
-  if constexpr (std::is_same_v<std::decay_t<decltype(normal_map)>, CGAL::internal_np::Param_not_found>) {
-    g.normals = compute_face_normals(triangles);
-  } else {
-    g.normals.resize(triangles.num_faces());
-    for (const auto f : faces(tm)) {
-      const auto n = get(normal_map, f);
-      g.normals[get(fim, f)] = Eigen::Vector3d(CGAL::to_double(n.x()), CGAL::to_double(n.y()), CGAL::to_double(n.z()));
-    }
-  }
-  g.centroids = compute_face_centroids(triangles);
-  g.areas = compute_face_areas(triangles);
-  g.adjacency.reserve(num_edges(tm));
+  Face_adjacency adjacency;
+  adjacency.reserve(num_edges(tm));
   for (const auto e : edges(tm)) {
     const auto h = halfedge(e, tm);
     if (is_border_edge(h, tm)) continue;
-    g.adjacency.push_back({{std::uint32_t(get(fim, face(h, tm))), std::uint32_t(get(fim, face(opposite(h, tm), tm)))}});
+    adjacency.push_back({{std::uint32_t(get(fim, face(h, tm))), std::uint32_t(get(fim, face(opposite(h, tm), tm)))}});
   }
-  return g;
+  return adjacency;
 }
 
-/// The data term from views: \f$S_f(l)\f$ for every face of `tm` (rows in face-index order).
-/// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
-/// \param tm the mesh, in the coordinates of the views' poses
-/// \param views calibrated views with their likelihood files
-/// \param classes the classes (their colours decode palette PNGs)
-/// \param options visibility and likelihood options
-/// \param np `face_index_map`, `vertex_point_map`, `geom_traits`
-template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
-Class_evidence face_graph_class_evidence(const TriangleMesh& tm, const std::vector<View>& views,
-                                         const std::vector<Class_info>& classes,
-                                         const Data_term_options& options = Data_term_options(),
-                                         const NamedParameters& np = parameters::default_values())
+/// The normals of the `face_normal` named parameter, in face-index order; nothing when it is not given.
+template <typename TriangleMesh, typename NamedParameters>
+std::optional<std::vector<Eigen::Vector3d>> face_graph_normals(const TriangleMesh& tm, const NamedParameters& np)
 {
-  const Triangle_arrays triangles = face_graph_triangle_arrays(tm, np);
-  const Mesh mesh = internal::mesh_from_triangle_arrays(triangles);
-  const Visibility_context visibility(mesh);
-  Data_term_options data = options;
-  if (data.palette.empty())
-    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
-  return accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
-}
-
-namespace internal {
-
-template <typename TriangleMesh, typename FaceLabelMap, typename NamedParameters>
-void put_face_labels(const TriangleMesh& tm, const std::vector<int>& labels, FaceLabelMap face_label_map,
-                     const NamedParameters& np)
-{
-  using Label = typename boost::property_traits<FaceLabelMap>::value_type;
-  const auto fim = CGAL::get_initialized_face_index_map(tm, np);
-  for (const auto f : faces(tm)) put(face_label_map, f, static_cast<Label>(labels[get(fim, f)]));
+  const auto normal_map = CGAL::parameters::get_parameter(np, CGAL::internal_np::face_normal);
+  if constexpr (!is_given<decltype(normal_map)>) {
+    return std::nullopt;
+  } else {
+    const auto fim = CGAL::get_initialized_face_index_map(tm, np);
+    std::vector<Eigen::Vector3d> normals(num_faces(tm));
+    for (const auto f : faces(tm)) {
+      const auto n = get(normal_map, f);
+      normals[get(fim, f)] = Eigen::Vector3d(CGAL::to_double(n.x()), CGAL::to_double(n.y()), CGAL::to_double(n.z()));
+    }
+    return normals;
+  }
 }
 
 template <typename NamedParameters, typename Function>
@@ -152,44 +119,200 @@ auto run_with_threads(const NamedParameters& np, Function&& function)
   return arena.execute(std::forward<Function>(function));
 }
 
+/// The one body of label_faces and label_faces_from_costs: the face graph
+/// as flat inputs to run_labeling, the labels into the user's map.
+template <typename TriangleMesh, typename FaceLabelMap, typename NamedParameters>
+Labeling_report label_face_graph(const TriangleMesh& tm, const std::vector<View>* views,
+                                 const std::vector<float>* data_costs, const std::vector<Class_info>& classes,
+                                 FaceLabelMap face_label_map, const NamedParameters& np)
+{
+  using CGAL::parameters::choose_parameter;
+  using CGAL::parameters::get_parameter;
+  return run_with_threads(np, [&] {
+    const Labeling_options options = labeling_options_from(np);
+    const Triangle_arrays triangles = face_graph_triangle_arrays(tm, np);
+    const std::optional<std::vector<Eigen::Vector3d>> normals = face_graph_normals(tm, np);
+    const std::vector<int> ground_truth =
+      choose_parameter(get_parameter(np, internal_np::ground_truth_labels), std::vector<int>());
+    Labeling_input in;
+    in.triangles = &triangles;
+    in.adjacency = [&] { return face_graph_adjacency(tm, np); };
+    in.normals = normals ? &*normals : nullptr;
+    in.views = views;
+    in.data_costs = data_costs;
+    in.classes = &classes;
+    in.ground_truth = &ground_truth;
+    Scene_labeling result = run_labeling(in, options);
+    using Label = typename boost::property_traits<FaceLabelMap>::value_type;
+    const auto fim = CGAL::get_initialized_face_index_map(tm, np);
+    for (const auto f : faces(tm)) put(face_label_map, f, static_cast<Label>(result.labels[get(fim, f)]));
+    std::vector<float>* posteriors = choose_parameter(get_parameter(np, internal_np::face_posteriors),
+                                                      static_cast<std::vector<float>*>(nullptr));
+    if (posteriors) *posteriors = std::move(result.posteriors);
+    return result.report;
+  });
+}
+
 } // namespace internal
+
+/// The geometry the MRF needs (normals, centroids, areas, face adjacency), read
+/// through the property maps. The adjacency has one pair per interior edge.
+/// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
+/// \tparam NamedParameters a sequence of \ref bgl_namedparameters "Named Parameters"
+/// \param tm the mesh
+/// \param triangles `face_graph_triangle_arrays(tm, np)`
+/// \param np `face_index_map`, `vertex_point_map`, `vertex_index_map` as in
+///        face_graph_triangle_arrays(), and `face_normal_map` (unit face normals;
+///        default: computed from the points)
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Face_geometry face_graph_geometry(const TriangleMesh& tm, const Triangle_arrays& triangles,
+                                  const NamedParameters& np = parameters::default_values())
+{
+  std::optional<std::vector<Eigen::Vector3d>> normals = internal::face_graph_normals(tm, np);
+  return compute_face_geometry(triangles, internal::face_graph_adjacency(tm, np), normals ? &*normals : nullptr);
+}
+
+/// The data term alone from views: \f$S_f(l)\f$ for every face of `tm` (rows
+/// in face-index order), for users with an MRF of their own.
+/// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
+/// \param tm the mesh, in the coordinates of the views' poses
+/// \param views calibrated views with their likelihood sources
+/// \param classes the classes (their colours decode palette PNGs)
+/// \param options visibility, likelihood source and progress
+/// \param np `face_index_map`, `vertex_point_map`, `vertex_index_map` as in face_graph_triangle_arrays()
+template <typename TriangleMesh, typename NamedParameters = parameters::Default_named_parameters>
+Class_evidence face_graph_class_evidence(const TriangleMesh& tm, const std::vector<View>& views,
+                                         const std::vector<Class_info>& classes,
+                                         const Data_term_options& options = Data_term_options(),
+                                         const NamedParameters& np = parameters::default_values())
+{
+  const Triangle_arrays triangles = face_graph_triangle_arrays(tm, np);
+  const Visibility_context visibility(triangles);
+  Data_term_options data = options;
+  if (data.palette.empty())
+    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
+  return accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
+}
 
 /// Labels the faces from data costs of your own (row-major faces x classes,
 /// rows in face-index order): the coarse labeling, the orientation prior and
 /// the fine labeling of the paper.
 /// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
 /// \tparam FaceLabelMap a model of `WritablePropertyMap` with the face descriptor as key and an integer value type
+/// \tparam NamedParameters a sequence of CGAL and sml named parameters
 /// \param tm the mesh
 /// \param data_costs \f$E_{data}\f$, `num_faces(tm) * classes.size()` values
 /// \param classes the classes (their orientation column serves the gravity prior)
 /// \param face_label_map receives the label of every face
-/// \param np named parameters (see the file's documentation)
+/// \param np the named parameters of label_faces(), but for those of the data
+///        term (visibility, likelihoods), which are not used
 /// \returns the report; `total_energy` is the energy of the labeling
 template <typename TriangleMesh, typename FaceLabelMap, typename NamedParameters = parameters::Default_named_parameters>
 Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector<float>& data_costs,
                                        const std::vector<Class_info>& classes, FaceLabelMap face_label_map,
                                        const NamedParameters& np = parameters::default_values())
 {
-  return internal::run_with_threads(np, [&] {
-    const Labeling_options options = internal::labeling_options_from(np);
-    const Face_geometry geometry = face_graph_geometry(tm, face_graph_triangle_arrays(tm, np), np);
-    Labeling_report report;
-    const std::vector<int> labels = label_from_data_costs(geometry, data_costs, classes, options, report);
-    internal::put_face_labels(tm, labels, face_label_map, np);
-    return report;
-  });
+  return internal::label_face_graph(tm, nullptr, &data_costs, classes, face_label_map, np);
 }
 
-/// The whole method on any triangle face graph: data term from `views`, then
-/// label_faces_from_costs (or the argmax labeling with `method(Labeling_method::argmax)`).
+/// The whole method on any triangle face graph: the data term from `views`,
+/// the coarse labeling, the orientation prior, the fine labeling (or the argmax
+/// labeling with `method(Labeling_method::argmax)`), minimising
+/// \f[
+///   E(\mathbf{l}) = \sum_f E_{data}(l_f) + \mu_1 \sum_f E_{prior}(l_f)
+///     + \mu_2 \sum_{(f,h)} E_{disc}(l_f, l_h) + \mu_3 \sum_{(f,h)} E_{smooth}(l_f, l_h)
+/// \f]
+/// (label_faces.h states every term).
 /// \tparam TriangleMesh a model of `FaceListGraph` whose faces are triangles
 /// \tparam FaceLabelMap a model of `WritablePropertyMap` with the face descriptor as key and an integer value type
 /// \tparam NamedParameters a sequence of CGAL and sml named parameters
 /// \param tm the mesh, in the coordinates of the views' poses
-/// \param views calibrated views with their likelihood files
+/// \param views calibrated views
 /// \param classes the classes, index order
 /// \param face_label_map receives the label of every face
-/// \param np named parameters (see the file's documentation)
+/// \param np an optional sequence of named parameters among the ones listed below
+/// \cgalNamedParamsBegin
+///   \cgalParamNBegin{vertex_point_map, vertex_index_map, face_index_map}
+///     \cgalParamDescription{as in face_graph_triangle_arrays()}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{face_normal_map}
+///     \cgalParamDescription{unit face normals, for the prior and the discontinuity term}
+///     \cgalParamDefault{computed from the points}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{method}
+///     \cgalParamType{`sml::Labeling_method`} \cgalParamDefault{`mrf`; `argmax` takes the largest summed likelihood}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{prior}
+///     \cgalParamType{`sml::Prior`: a name of priors/prior_registry.h, a `Prior_kind`, or `custom_prior()`}
+///     \cgalParamDefault{`"local"`, the paper's}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{mu1, mu2, mu3}
+///     \cgalParamType{`double`} \cgalParamDescription{\f$\mu_1, \mu_2, \mu_3\f$}
+///     \cgalParamDefault{the prior's `default_weights` (local: 0.2, 0.2, 1.0)}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{coarse_smoothness}
+///     \cgalParamType{`double`} \cgalParamDescription{weight of \f$E_{smooth}\f$ in the coarse labeling} \cgalParamDefault{1}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{data_epsilon}
+///     \cgalParamType{`float`} \cgalParamDescription{floor \f$\varepsilon\f$ of \f$E_{data}\f$} \cgalParamDefault{1e-4}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{cell_size, cell_fraction}
+///     \cgalParamType{`double`} \cgalParamDescription{the local prior's lattice edge: absolute, or a fraction of the largest extent}
+///     \cgalParamDefault{0 (unset), 0.15}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{azimuth_bins, inclination_bins}
+///     \cgalParamType{`int`} \cgalParamDefault{16, 8}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{histogram_normalization}
+///     \cgalParamType{`sml::Histogram_normalization`} \cgalParamDefault{`per_cell`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{local_epsilon}
+///     \cgalParamType{`double`} \cgalParamDescription{floor of the local prior's probability} \cgalParamDefault{1e-3}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{robust_confidence_exponent, robust_require_agreement, robust_pseudo_count, robust_multiscale}
+///     \cgalParamDescription{the robust prior's knobs (robust_normal_prior.h)} \cgalParamDefault{2, false, 20, true}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{global_max_angular_deviation, global_min_angular_deviation, global_epsilon}
+///     \cgalParamDescription{the global prior's knobs (global_normal_prior.h)} \cgalParamDefault{1.0, 0.1, 1e-3}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{up}
+///     \cgalParamType{`Eigen::Vector3d`} \cgalParamDescription{the gravity prior's up vector} \cgalParamDefault{+Z}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{histograms_from}
+///     \cgalParamType{`sml::Histogram_source`} \cgalParamDefault{`coarse`; `ground_truth` needs `ground_truth_labels`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{ground_truth_labels}
+///     \cgalParamType{`std::vector<int>`} \cgalParamDescription{face labels in face-index order, -1 = void} \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{max_sweeps, relative_tolerance, capacity_precision, sweep_done}
+///     \cgalParamDescription{alpha-expansion's options (mrf/alpha_expansion.h)} \cgalParamDefault{20, 1e-6, double, none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{solver_backend}
+///     \cgalParamType{`sml::Potts_solver`, or a tag: `sml::Sml_alpha_expansion_tag`, `sml::Cgal_alpha_expansion_tag`}
+///     \cgalParamDefault{sml's alpha-expansion}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{visibility_backend, cull_back_faces, record_subpixel_faces, subpixel_depth_tolerance}
+///     \cgalParamDescription{visibility (visibility.h)} \cgalParamDefault{`rasterize`, false, true, 1e-3}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{likelihood_source}
+///     \cgalParamType{`std::shared_ptr<const sml::Likelihood_source>`} \cgalParamDefault{the views' files}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{hard_confidence, class_palette}
+///     \cgalParamDescription{reading label and palette PNGs} \cgalParamDefault{0.9, the classes' colours}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{data_progress, stage_done}
+///     \cgalParamDescription{called after each view, after each stage} \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{face_posteriors}
+///     \cgalParamType{`std::vector<float>*`} \cgalParamDescription{receives the data-term posteriors, faces x classes} \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{threads}
+///     \cgalParamType{`int`} \cgalParamDescription{worker threads; the result does not depend on it} \cgalParamDefault{0: all cores}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{labeling_options}
+///     \cgalParamType{`sml::Labeling_options`} \cgalParamDescription{every option at once; the parameters above override it}
+///   \cgalParamNEnd
+/// \cgalNamedParamsEnd
 /// \returns the report; `total_energy` is the energy of the labeling (0 for argmax)
 /// \throws Input_error for a missing or malformed likelihood file
 template <typename TriangleMesh, typename FaceLabelMap, typename NamedParameters>
@@ -197,33 +320,7 @@ Labeling_report label_faces(const TriangleMesh& tm, const std::vector<View>& vie
                             const std::vector<Class_info>& classes, FaceLabelMap face_label_map,
                             const NamedParameters& np)
 {
-  return internal::run_with_threads(np, [&] {
-    const Labeling_options options = internal::labeling_options_from(np);
-    const Triangle_arrays triangles = face_graph_triangle_arrays(tm, np);
-    Labeling_report report;
-    Class_evidence evidence;
-    {
-      const Mesh mesh = internal::mesh_from_triangle_arrays(triangles);
-      const Visibility_context visibility(mesh);
-      Data_term_options data = options.data;
-      if (data.palette.empty())
-        for (const Class_info& c : classes) data.palette.push_back(c.rgb);
-      evidence = accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
-    }
-    report.views = evidence.views;
-    report.unseen_faces = evidence.num_unseen();
-    const Face_geometry geometry = face_graph_geometry(tm, triangles, np);
-    std::vector<int> labels;
-    if (options.method == Labeling_method::argmax) {
-      labels = argmax_labels(evidence, geometry.adjacency);
-      report.faces = triangles.num_faces();
-      report.edges = geometry.adjacency.size();
-    } else {
-      labels = label_from_data_costs(geometry, data_costs(evidence, options.data_epsilon), classes, options, report);
-    }
-    internal::put_face_labels(tm, labels, face_label_map, np);
-    return report;
-  });
+  return internal::label_face_graph(tm, &views, nullptr, classes, face_label_map, np);
 }
 
 } // namespace sml

@@ -4,34 +4,78 @@
 
 /// \file named_parameters.h
 /// sml's own CGAL named parameters, for the free functions of
-/// face_graph_labeling.h. They are `CGAL::Named_function_parameters` like
-/// CGAL's, so they mix with CGAL's in one chain: CGAL's member functions chain
-/// after ours, and ours take an optional chain to extend:
+/// face_graph_labeling.h: one per option of `sml::Labeling_options`. They are
+/// `CGAL::Named_function_parameters` like CGAL's, so they mix with CGAL's in
+/// one chain: CGAL's member functions chain after ours, and ours take an
+/// optional chain to extend:
 /// \code
-/// auto np = sml::parameters::mu1(0.3, sml::parameters::prior(sml::Prior_kind::local))
+/// auto np = sml::parameters::mu1(0.3, sml::parameters::prior(sml::Prior("local")))
 ///             .face_index_map(fim).vertex_point_map(vpm);
 /// \endcode
-/// A parameter not given takes its default in `sml::Labeling_options` (or in
-/// the options passed with `labeling_options`, which the others override).
+/// A parameter not given takes its value in the options passed with
+/// `labeling_options`, or else the default of `sml::Labeling_options`.
+///
+/// The table below (SML_LABELING_NAMED_PARAMETERS) is the single list: it
+/// makes the tags, the functions and the translation into Labeling_options.
 
-#include <sml/label_faces.h>
+#include <sml/labeling_options.h>
 
 #include <CGAL/Named_function_parameters.h>
 
+#include <functional>
+#include <type_traits>
+
 namespace sml {
+
+/// X(name, type, field of Labeling_options it sets, documentation)
+#define SML_LABELING_NAMED_PARAMETERS(X)                                                                          \
+  X(method, Labeling_method, method, "mrf (default) or argmax")                                                  \
+  X(prior, Prior, prior, "the orientation prior: a registered name or custom_prior() (default \"local\")")        \
+  X(mu1, double, mu1, "weight of the prior (default: the prior's, default_energy_weights)")                      \
+  X(mu2, double, mu2, "weight of the discontinuity term (default: the prior's)")                                 \
+  X(mu3, double, mu3, "weight of the Potts smoothness term (default: the prior's)")                              \
+  X(coarse_smoothness, double, coarse_smoothness, "weight of E_smooth in the coarse labeling (default 1)")        \
+  X(data_epsilon, float, data_epsilon, "floor of the normalised likelihood in E_data (default 1e-4)")             \
+  X(cell_size, double, local.cell_size, "lattice cell edge in mesh units (default 0: cell_fraction)")             \
+  X(cell_fraction, double, local.cell_fraction, "cell edge as a fraction of the largest extent (default 0.15)")   \
+  X(azimuth_bins, int, local.azimuth_bins, "azimuth bins of the local histograms (default 16)")                  \
+  X(inclination_bins, int, local.inclination_bins, "inclination bins of the local histograms (default 8)")       \
+  X(histogram_normalization, Histogram_normalization, local.normalization, "per_cell (default) or per_class")    \
+  X(local_epsilon, double, local.epsilon, "floor of the local prior's probability (default 1e-3)")                \
+  X(robust_confidence_exponent, double, robust.confidence_exponent, "robust prior: margin exponent (default 2)") \
+  X(robust_require_agreement, bool, robust.require_agreement, "robust prior: coarse = data argmin only (false)")  \
+  X(robust_pseudo_count, double, robust.pseudo_count, "robust prior: shrinkage in facets (default 20)")           \
+  X(robust_multiscale, bool, robust.multiscale, "robust prior: blend through 2d, 4d, ... cells (default true)")   \
+  X(global_max_angular_deviation, double, global.max_angular_deviation, "global prior (default 1.0 rad)")        \
+  X(global_min_angular_deviation, double, global.min_angular_deviation, "global prior (default 0.1 rad)")        \
+  X(global_epsilon, double, global.epsilon, "global prior: floor of the posterior (default 1e-3)")               \
+  X(up, Eigen::Vector3d, up, "the up direction of the gravity prior (default +Z)")                               \
+  X(histograms_from, Histogram_source, histograms_from, "coarse (default) or ground_truth (oracle)")              \
+  X(max_sweeps, int, solver.max_sweeps, "alpha-expansion sweeps at most (default 20)")                           \
+  X(relative_tolerance, double, solver.relative_tolerance, "stop below this relative gain (default 1e-6)")       \
+  X(capacity_precision, Capacity_precision, solver.capacity_precision, "max-flow capacities (default double)")  \
+  X(sweep_done, std::function<void(int, int, double)>, solver.sweep_done, "called after each sweep")              \
+  X(solver_backend, Potts_solver, solver_backend, "the MRF solver (default sml's; potts_solver(tag))")          \
+  X(visibility_backend, Visibility_backend, data.visibility.backend, "rasterize (default) or ray_cast")          \
+  X(cull_back_faces, bool, data.visibility.cull_back_faces, "facets facing away are unseen (default false)")     \
+  X(record_subpixel_faces, bool, data.visibility.record_subpixel_faces, "keep sub-pixel facets (default true)")  \
+  X(subpixel_depth_tolerance, double, data.visibility.subpixel_depth_tolerance, "default 1e-3")                   \
+  X(hard_confidence, float, data.hard_confidence, "likelihood of a hard label's class (default 0.9)")            \
+  X(class_palette, Class_palette, data.palette, "class colours of palette PNGs (default: the classes')")          \
+  X(likelihood_source, std::shared_ptr<const Likelihood_source>, data.likelihoods,                               \
+    "where the views' scores come from (default: their files)")                                                   \
+  X(data_progress, std::function<void(std::size_t, std::size_t)>, data.progress, "called after each view")       \
+  X(stage_done, std::function<void(const char*)>, stage_done, "called after each stage with its name")
 
 /// The tags of sml's named parameters (as CGAL's `internal_np` tags).
 namespace internal_np {
-enum mu1_t { mu1 };
-enum mu2_t { mu2 };
-enum mu3_t { mu3 };
-enum prior_t { prior };
-enum method_t { method };
-enum cell_size_t { cell_size };
-enum azimuth_bins_t { azimuth_bins };
-enum inclination_bins_t { inclination_bins };
+#define SML_NAMED_PARAMETER_TAG(NAME, TYPE, FIELD, DOC) enum NAME##_t { NAME };
+SML_LABELING_NAMED_PARAMETERS(SML_NAMED_PARAMETER_TAG)
+#undef SML_NAMED_PARAMETER_TAG
 enum threads_t { threads };
 enum labeling_options_t { labeling_options };
+enum ground_truth_labels_t { ground_truth_labels };
+enum face_posteriors_t { face_posteriors };
 } // namespace internal_np
 
 namespace parameters {
@@ -40,41 +84,42 @@ using CGAL::parameters::default_values;
 using Default_named_parameters = CGAL::parameters::Default_named_parameters;
 
 // Each function makes the parameter `value`, prepended to the chain `base`.
-#define SML_NAMED_PARAMETER(NAME, TYPE)                                                                \
-  template <typename Base = Default_named_parameters>                                              \
-  CGAL::Named_function_parameters<TYPE, internal_np::NAME##_t, Base> NAME(const TYPE& value,       \
-                                                                           const Base& base = Base()) \
-  {                                                                                                \
-    return CGAL::Named_function_parameters<TYPE, internal_np::NAME##_t, Base>(value, base);        \
+#define SML_NAMED_PARAMETER(NAME, TYPE, FIELD, DOC)                                                           \
+  template <typename Base = Default_named_parameters>                                                        \
+  CGAL::Named_function_parameters<TYPE, internal_np::NAME##_t, Base> NAME(const TYPE& value,                 \
+                                                                           const Base& base = Base())        \
+  {                                                                                                          \
+    return CGAL::Named_function_parameters<TYPE, internal_np::NAME##_t, Base>(value, base);                  \
   }
-
-/// \fn mu1
-/// Weight \f$\mu_1\f$ of the orientation prior (default: per prior, default_energy_weights).
-SML_NAMED_PARAMETER(mu1, double)
-/// Weight \f$\mu_2\f$ of the discontinuity term.
-SML_NAMED_PARAMETER(mu2, double)
-/// Weight \f$\mu_3\f$ of the Potts smoothness term.
-SML_NAMED_PARAMETER(mu3, double)
-/// The orientation prior (default Prior_kind::local, the paper's).
-SML_NAMED_PARAMETER(prior, Prior_kind)
-/// mrf (default) or argmax.
-SML_NAMED_PARAMETER(method, Labeling_method)
-/// Edge of the lattice cells of the local prior, in mesh units (default: 0.15 of the largest extent).
-SML_NAMED_PARAMETER(cell_size, double)
-/// Azimuth bins of the local normal histograms (default 16).
-SML_NAMED_PARAMETER(azimuth_bins, int)
-/// Inclination bins of the local normal histograms (default 8).
-SML_NAMED_PARAMETER(inclination_bins, int)
+SML_LABELING_NAMED_PARAMETERS(SML_NAMED_PARAMETER)
 /// Worker threads (default 0: all cores); the result does not depend on it.
-SML_NAMED_PARAMETER(threads, int)
-/// Every other option at once; the named parameters above override it.
-SML_NAMED_PARAMETER(labeling_options, Labeling_options)
-
+SML_NAMED_PARAMETER(threads, int, , )
+/// Every labeling option at once; the named parameters above override it.
+SML_NAMED_PARAMETER(labeling_options, Labeling_options, , )
+/// Ground-truth face labels (-1 = void) in face-index order, for histograms_from(ground_truth).
+SML_NAMED_PARAMETER(ground_truth_labels, std::vector<int>, , )
+/// Receives the normalised data-term posteriors, faces x classes in face-index order.
+SML_NAMED_PARAMETER(face_posteriors, std::vector<float>*, , )
 #undef SML_NAMED_PARAMETER
+
+/// The solver chosen by its tag, as `CGAL::alpha_expansion_graphcut` takes one.
+template <typename Base = Default_named_parameters>
+auto solver_backend(Sml_alpha_expansion_tag tag, const Base& base = Base())
+{
+  return solver_backend(potts_solver(tag), base);
+}
+template <typename Base = Default_named_parameters>
+auto solver_backend(Cgal_alpha_expansion_tag tag, const Base& base = Base())
+{
+  return solver_backend(potts_solver(tag), base);
+}
 
 } // namespace parameters
 
 namespace internal {
+
+template <typename Parameter>
+constexpr bool is_given = !std::is_same_v<std::decay_t<Parameter>, CGAL::internal_np::Param_not_found>;
 
 /// Labeling_options from a chain of named parameters.
 template <typename NamedParameters>
@@ -83,19 +128,10 @@ Labeling_options labeling_options_from(const NamedParameters& np)
   using CGAL::parameters::choose_parameter;
   using CGAL::parameters::get_parameter;
   Labeling_options o = choose_parameter(get_parameter(np, internal_np::labeling_options), Labeling_options());
-  const auto set_optional = [](std::optional<double>& dst, const auto& p) {
-    if constexpr (!std::is_same_v<std::decay_t<decltype(p)>, CGAL::internal_np::Param_not_found>) dst = p;
-  };
-  set_optional(o.mu1, get_parameter(np, internal_np::mu1));
-  set_optional(o.mu2, get_parameter(np, internal_np::mu2));
-  set_optional(o.mu3, get_parameter(np, internal_np::mu3));
-  o.prior = choose_parameter(get_parameter(np, internal_np::prior), o.prior);
-  o.method = choose_parameter(get_parameter(np, internal_np::method), o.method);
-  o.local.azimuth_bins = choose_parameter(get_parameter(np, internal_np::azimuth_bins), o.local.azimuth_bins);
-  o.local.inclination_bins = choose_parameter(get_parameter(np, internal_np::inclination_bins), o.local.inclination_bins);
-  if constexpr (!std::is_same_v<std::decay_t<decltype(get_parameter(np, internal_np::cell_size))>,
-                                CGAL::internal_np::Param_not_found>)
-    o.local.cell_size = get_parameter(np, internal_np::cell_size);
+#define SML_SET_OPTION(NAME, TYPE, FIELD, DOC)                                                                 \
+  if constexpr (is_given<decltype(get_parameter(np, internal_np::NAME))>) o.FIELD = get_parameter(np, internal_np::NAME);
+  SML_LABELING_NAMED_PARAMETERS(SML_SET_OPTION)
+#undef SML_SET_OPTION
   return o;
 }
 

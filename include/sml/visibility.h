@@ -54,18 +54,24 @@ struct Visibility_options
 };
 
 /// Precomputed geometry for visibility queries on one mesh, shared by all
-/// views and threads (read-only after construction). Holds the flat triangle
-/// arrays and, built on first use of the ray-casting backend, a CGAL AABB tree
-/// over the `Surface_mesh` (which must outlive the context).
+/// views and threads (read-only after construction): the flat triangle arrays
+/// and, built on first use of the ray-casting backend, a CGAL AABB tree over
+/// them (one primitive per face index; no halfedge mesh is needed).
 class Visibility_context
 {
 public:
+  /// Over flat arrays, which must outlive the context (they are not copied).
+  /// \throws std::invalid_argument for more faces than 32-bit face IDs hold
+  explicit Visibility_context(const Triangle_arrays& triangles);
+  /// Over flat arrays that the context keeps.
+  explicit Visibility_context(Triangle_arrays&& triangles);
+  /// Over a mesh: its flat arrays are made and kept by the context.
   explicit Visibility_context(const Mesh& mesh);
   ~Visibility_context();
   Visibility_context(const Visibility_context&) = delete;
   Visibility_context& operator=(const Visibility_context&) = delete;
 
-  const Triangle_arrays& triangles() const { return m_triangles; }
+  const Triangle_arrays& triangles() const { return *m_triangles; }
 
   /// Renders the face-ID buffer of the view (`camera` gives the resolution;
   /// scale it with Camera::scaled_to for a lower-resolution likelihood image).
@@ -85,11 +91,12 @@ public:
                         const Visibility_options& options = Visibility_options()) const;
 
 private:
+  explicit Visibility_context(std::unique_ptr<const Triangle_arrays> triangles);
   struct Aabb_tree_holder;
   const Aabb_tree_holder& aabb_tree() const;
 
-  const Mesh& m_mesh;
-  Triangle_arrays m_triangles;
+  std::unique_ptr<const Triangle_arrays> m_own_triangles; ///< when made from a mesh
+  const Triangle_arrays* m_triangles;
   double m_near_plane; ///< camera-space z below which geometry is clipped
   mutable std::unique_ptr<Aabb_tree_holder> m_tree;
   mutable std::once_flag m_tree_once;

@@ -2,6 +2,7 @@
 #include <sml/data_term.h>
 #include <sml/error.h>
 #include <sml/io/likelihood_io.h>
+#include <sml/likelihood_source.h>
 
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -104,6 +105,8 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
 {
   const int C = num_classes;
   const std::size_t F = visibility.triangles().num_faces();
+  const std::shared_ptr<const Likelihood_source> source =
+    options.likelihoods ? options.likelihoods : std::make_shared<File_likelihood_source>(options.palette);
   Class_evidence ev;
   ev.num_classes = C;
   ev.mass.assign(F * std::size_t(C), 0.0);
@@ -150,10 +153,11 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           out->view = v;
           const View& view = views[v];
           out->coverage.name = view.name;
-          if (view.likelihood_path.empty()) return v;
-          Likelihood_image image = read_likelihood_image(view.likelihood_path, C, options.palette);
+          std::optional<Likelihood_image> loaded = source->load(v, view, C);
+          if (!loaded) return v;
+          Likelihood_image& image = *loaded;
           image.hard_confidence = options.hard_confidence;
-          const Camera cam = internal::camera_for_image(view, image.width(), image.height(), view.likelihood_path);
+          const Camera cam = internal::camera_for_image(view, image.width(), image.height(), source->origin(v, view));
           const Face_id_buffer buffer = visibility.render(cam, view.pose, options.visibility);
           out->coverage.width = image.width();
           out->coverage.height = image.height();

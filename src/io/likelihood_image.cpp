@@ -71,7 +71,24 @@ Likelihood_image Likelihood_image::from_bytes(int width, int height, int num_cla
   image.m_height = height;
   image.m_num_classes = num_classes;
   image.m_storage = storage;
-  image.m_bytes = std::move(bytes);
+  auto owned = std::make_shared<const std::vector<std::uint8_t>>(std::move(bytes));
+  image.m_size = owned->size();
+  image.m_data = std::shared_ptr<const std::uint8_t>(owned, owned->data());  // aliasing: owns the vector
+  return image;
+}
+
+Likelihood_image Likelihood_image::from_shared(int width, int height, int num_classes, Storage storage,
+                                               std::shared_ptr<const std::uint8_t> data, std::size_t size)
+{
+  check_size("Likelihood_image::from_shared", width, height, num_classes, size, bytes_per_pixel(storage, num_classes));
+  if (!data) throw std::invalid_argument("Likelihood_image::from_shared: no data");
+  Likelihood_image image;
+  image.m_width = width;
+  image.m_height = height;
+  image.m_num_classes = num_classes;
+  image.m_storage = storage;
+  image.m_data = std::move(data);
+  image.m_size = size;
   return image;
 }
 

@@ -9,9 +9,11 @@
 
 #include "visibility/view_frustum.h"
 
-#include <CGAL/AABB_face_graph_triangle_primitive.h>
+#include <CGAL/AABB_primitive.h>
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
+
+#include <boost/property_map/property_map.hpp>
 
 #include <cstdint>
 #include <vector>
@@ -19,8 +21,52 @@
 namespace sml {
 namespace internal {
 
-using Aabb_primitive = CGAL::AABB_face_graph_triangle_primitive<Mesh>;
+/// The triangle of a face index, read from the flat arrays (the AABB tree
+/// stores face indices only; the arrays are shared by every primitive).
+struct Triangle_of_face_map
+{
+  using key_type = std::uint32_t;
+  using value_type = Kernel::Triangle_3;
+  using reference = value_type;
+  using category = boost::readable_property_map_tag;
+  const Triangle_arrays* triangles = nullptr;
+
+  friend value_type get(const Triangle_of_face_map& m, key_type f)
+  {
+    const auto& t = m.triangles->triangles[f];
+    const auto point = [&](int k) {
+      const Eigen::Vector3d& p = m.triangles->points[t[k]];
+      return Point_3(p.x(), p.y(), p.z());
+    };
+    return value_type(point(0), point(1), point(2));
+  }
+};
+
+/// The reference point of a face for the tree's splits: its first vertex (as
+/// CGAL's face-graph primitive takes the target of the face's halfedge, which
+/// is the first vertex of make_triangle_arrays).
+struct First_vertex_of_face_map
+{
+  using key_type = std::uint32_t;
+  using value_type = Point_3;
+  using reference = value_type;
+  using category = boost::readable_property_map_tag;
+  const Triangle_arrays* triangles = nullptr;
+
+  friend value_type get(const First_vertex_of_face_map& m, key_type f)
+  {
+    const Eigen::Vector3d& p = m.triangles->points[m.triangles->triangles[f][0]];
+    return value_type(p.x(), p.y(), p.z());
+  }
+};
+
+/// A primitive per face index over flat triangle arrays: no Surface_mesh needed.
+using Aabb_primitive =
+  CGAL::AABB_primitive<std::uint32_t, Triangle_of_face_map, First_vertex_of_face_map, CGAL::Tag_true, CGAL::Tag_false>;
 using Aabb_tree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Aabb_primitive>>;
+
+/// The tree over every face of `triangles` (which must outlive it).
+void build_aabb_tree(const Triangle_arrays& triangles, Aabb_tree& tree);
 
 /// An empty buffer of the camera's size: background everywhere.
 Face_id_buffer make_background_buffer(const Camera& camera);

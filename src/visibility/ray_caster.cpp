@@ -3,11 +3,20 @@
 // distortion inverted exactly by Camera::ray, against a CGAL AABB tree.
 #include "visibility/backends.h"
 
+#include <boost/iterator/counting_iterator.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 namespace sml {
 namespace internal {
+
+void build_aabb_tree(const Triangle_arrays& triangles, Aabb_tree& tree)
+{
+  const auto num_faces = static_cast<std::uint32_t>(triangles.num_faces());
+  tree.insert(boost::counting_iterator<std::uint32_t>(0), boost::counting_iterator<std::uint32_t>(num_faces),
+              Triangle_of_face_map{&triangles}, First_vertex_of_face_map{&triangles});
+  tree.build();
+}
 
 void ray_cast(const Aabb_tree& tree, const Triangle_arrays& tris, const Camera& camera, const Pose& pose,
               const Visibility_options& options, Face_id_buffer& buffer)
@@ -15,7 +24,7 @@ void ray_cast(const Aabb_tree& tree, const Triangle_arrays& tris, const Camera& 
   const Eigen::Vector3d eye = pose.center();
   const Eigen::Matrix3d to_world = pose.R.transpose();
   const Point_3 origin(eye.x(), eye.y(), eye.z());
-  const auto skip_back_face = [&](face_descriptor f) { return is_back_face(tris, f.idx(), eye); };
+  const auto skip_back_face = [&](std::uint32_t f) { return is_back_face(tris, f, eye); };
   const int width = buffer.width;
 
   // Each row writes its own pixels only: deterministic in any schedule.
@@ -37,7 +46,7 @@ void ray_cast(const Aabb_tree& tree, const Triangle_arrays& tris, const Camera& 
         }
         const double z = pose.to_camera(Eigen::Vector3d(p.x(), p.y(), p.z())).z();
         const std::size_t i = std::size_t(r) * width + c;
-        buffer.face[i] = std::int32_t(hit->second.idx());
+        buffer.face[i] = std::int32_t(hit->second);
         buffer.depth[i] = float(z);
       }
     }

@@ -43,11 +43,24 @@ void check_camera(const Camera& camera)
 
 } // namespace
 
-Visibility_context::Visibility_context(const Mesh& mesh)
-  : m_mesh(mesh), m_triangles(make_triangle_arrays(mesh)), m_near_plane(near_plane_for(m_triangles))
+Visibility_context::Visibility_context(const Triangle_arrays& triangles)
+  : m_triangles(&triangles), m_near_plane(near_plane_for(triangles))
 {
-  if (m_triangles.num_faces() > std::size_t(INT32_MAX))
+  if (triangles.num_faces() > std::size_t(INT32_MAX))
     throw std::invalid_argument("Visibility_context: more faces than 32-bit face IDs can hold");
+}
+
+Visibility_context::Visibility_context(Triangle_arrays&& triangles)
+  : Visibility_context(std::make_unique<const Triangle_arrays>(std::move(triangles)))
+{
+}
+
+Visibility_context::Visibility_context(const Mesh& mesh) : Visibility_context(make_triangle_arrays(mesh)) {}
+
+Visibility_context::Visibility_context(std::unique_ptr<const Triangle_arrays> triangles)
+  : Visibility_context(*triangles)
+{
+  m_own_triangles = std::move(triangles);
 }
 
 Visibility_context::~Visibility_context() = default;
@@ -56,8 +69,7 @@ const Visibility_context::Aabb_tree_holder& Visibility_context::aabb_tree() cons
 {
   std::call_once(m_tree_once, [this] {
     auto holder = std::make_unique<Aabb_tree_holder>();
-    holder->tree.insert(faces(m_mesh).first, faces(m_mesh).second, m_mesh);
-    holder->tree.build();
+    internal::build_aabb_tree(*m_triangles, holder->tree);
     m_tree = std::move(holder);
   });
   return *m_tree;
@@ -68,15 +80,15 @@ Face_id_buffer Visibility_context::render(const Camera& camera, const Pose& pose
 {
   check_camera(camera);
   Face_id_buffer buffer = internal::make_background_buffer(camera);
-  if (buffer.face.empty() || m_triangles.num_faces() == 0) return buffer;
+  if (buffer.face.empty() || m_triangles->num_faces() == 0) return buffer;
   const internal::View_frustum frustum = internal::make_view_frustum(camera, m_near_plane);
   std::vector<std::uint8_t> culled;
   if (options.backend == Visibility_backend::ray_cast)
-    internal::ray_cast(aabb_tree().tree, m_triangles, camera, pose, options, buffer);
+    internal::ray_cast(aabb_tree().tree, *m_triangles, camera, pose, options, buffer);
   else
-    internal::rasterize(m_triangles, camera, pose, frustum, options, buffer, culled);
+    internal::rasterize(*m_triangles, camera, pose, frustum, options, buffer, culled);
   if (options.record_subpixel_faces)
-    internal::record_subpixel_faces(m_triangles, camera, pose, frustum, options, culled, buffer);
+    internal::record_subpixel_faces(*m_triangles, camera, pose, frustum, options, culled, buffer);
   return buffer;
 }
 

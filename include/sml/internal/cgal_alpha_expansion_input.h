@@ -3,9 +3,10 @@
 #define SML_INTERNAL_CGAL_ALPHA_EXPANSION_INPUT_H
 
 /// \file cgal_alpha_expansion_input.h
-/// A Potts_problem in the vector API of `CGAL::alpha_expansion_graphcut`, for
-/// the benchmarks and tests that use CGAL's solver as a reference. It only
-/// converts data: the library itself never calls CGAL's solver.
+/// Internal: a Potts_problem in the vector API of `CGAL::alpha_expansion_graphcut`,
+/// for the reference backend `potts_solver(Cgal_alpha_expansion_tag())`
+/// (mrf/potts_solver.h) and the benchmarks that time CGAL's solver. It only
+/// converts data.
 
 #include <sml/mrf/potts_problem.h>
 

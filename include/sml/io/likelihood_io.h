@@ -8,7 +8,9 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <algorithm>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 namespace sml {
@@ -85,15 +87,42 @@ public:
   static Likelihood_image from_bytes(int width, int height, int num_classes, Storage storage,
                                      std::vector<std::uint8_t> bytes);
 
+  /// Wraps storage that the caller keeps alive through `owner` (a NumPy
+  /// array, a network's output buffer): no copy. `data` holds `width * height`
+  /// pixels of the storage's layout; values are not checked.
+  /// \throws std::invalid_argument when `size` is not what the sizes need
+  static Likelihood_image from_shared(int width, int height, int num_classes, Storage storage,
+                                      std::shared_ptr<const std::uint8_t> data, std::size_t size);
+
+  /// A read-only view of the raw storage.
+  class Bytes
+  {
+  public:
+    Bytes(const std::uint8_t* data, std::size_t size) : m_data(data), m_size(size) {}
+    const std::uint8_t* data() const { return m_data; }
+    std::size_t size() const { return m_size; }
+    const std::uint8_t* begin() const { return m_data; }
+    const std::uint8_t* end() const { return m_data + m_size; }
+    friend bool operator==(const Bytes& a, const std::vector<std::uint8_t>& b)
+    {
+      return a.m_size == b.size() && std::equal(a.begin(), a.end(), b.begin());
+    }
+
+  private:
+    const std::uint8_t* m_data;
+    std::size_t m_size;
+  };
   /// Raw storage (row-major, C fastest; one byte per pixel for hard labels).
-  const std::vector<std::uint8_t>& bytes() const { return m_bytes; }
+  /// Copies of an image share it.
+  Bytes bytes() const { return Bytes(m_data.get(), m_size); }
 
 private:
   std::size_t pixel_index(int x, int y) const { return std::size_t(y) * std::size_t(m_width) + std::size_t(x); }
 
   int m_width = 0, m_height = 0, m_num_classes = 0;
   Storage m_storage = Storage::float32;
-  std::vector<std::uint8_t> m_bytes;
+  std::shared_ptr<const std::uint8_t> m_data;  ///< shared by copies; owns a vector or the caller's buffer
+  std::size_t m_size = 0;
 };
 
 /// Reads likelihoods/<stem>.npy (dtype float32, float16 or uint8, shape
@@ -137,7 +166,7 @@ inline void Likelihood_image::accumulate(int x, int y, float weight, float* out)
   const std::size_t p = pixel_index(x, y);
   switch (m_storage) {
   case Storage::float32: {
-    const std::uint8_t* src = m_bytes.data() + p * C * 4;
+    const std::uint8_t* src = m_data.get() + p * C * 4;
     for (int c = 0; c < C; ++c) {
       float v;
       std::memcpy(&v, src + 4 * c, 4);
@@ -146,7 +175,7 @@ inline void Likelihood_image::accumulate(int x, int y, float weight, float* out)
     return;
   }
   case Storage::float16: {
-    const std::uint8_t* src = m_bytes.data() + p * C * 2;
+    const std::uint8_t* src = m_data.get() + p * C * 2;
     for (int c = 0; c < C; ++c) {
       std::uint16_t h;
       std::memcpy(&h, src + 2 * c, 2);
@@ -155,13 +184,13 @@ inline void Likelihood_image::accumulate(int x, int y, float weight, float* out)
     return;
   }
   case Storage::uint8: {
-    const std::uint8_t* src = m_bytes.data() + p * C;
+    const std::uint8_t* src = m_data.get() + p * C;
     const float w = weight * (1.0f / 255.0f);
     for (int c = 0; c < C; ++c) out[c] += w * float(src[c]);
     return;
   }
   case Storage::hard_labels: {
-    const int label = m_bytes[p];
+    const int label = m_data.get()[p];
     if (label == 255) return;
     if (C == 1) {
       out[0] += weight * hard_confidence;
@@ -181,17 +210,17 @@ inline float Likelihood_image::score(int x, int y, int c) const
   switch (m_storage) {
   case Storage::float32: {
     float v;
-    std::memcpy(&v, m_bytes.data() + (p * m_num_classes + c) * 4, 4);
+    std::memcpy(&v, m_data.get() + (p * m_num_classes + c) * 4, 4);
     return v;
   }
   case Storage::float16: {
     std::uint16_t h;
-    std::memcpy(&h, m_bytes.data() + (p * m_num_classes + c) * 2, 2);
+    std::memcpy(&h, m_data.get() + (p * m_num_classes + c) * 2, 2);
     return internal::half_to_float(h);
   }
-  case Storage::uint8: return float(m_bytes[p * m_num_classes + c]) * (1.0f / 255.0f);
+  case Storage::uint8: return float(m_data.get()[p * m_num_classes + c]) * (1.0f / 255.0f);
   case Storage::hard_labels: {
-    const int label = m_bytes[p];
+    const int label = m_data.get()[p];
     if (label == 255) return 0.0f;
     if (label == c) return hard_confidence;
     return m_num_classes > 1 ? (1.0f - hard_confidence) / float(m_num_classes - 1) : 0.0f;
@@ -204,12 +233,12 @@ inline int Likelihood_image::argmax(int x, int y) const
 {
   const std::size_t p = pixel_index(x, y);
   if (m_storage == Storage::hard_labels) {
-    const int label = m_bytes[p];
+    const int label = m_data.get()[p];
     return label == 255 ? -1 : label;
   }
   if (m_storage == Storage::uint8) {
     // Compare the bytes directly: same order as value / 255.
-    const std::uint8_t* src = m_bytes.data() + p * m_num_classes;
+    const std::uint8_t* src = m_data.get() + p * m_num_classes;
     int best = 0;
     for (int c = 1; c < m_num_classes; ++c)
       if (src[c] > src[best]) best = c;

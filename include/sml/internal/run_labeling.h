@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_INTERNAL_RUN_LABELING_H
+#define SML_INTERNAL_RUN_LABELING_H
+
+/// \file run_labeling.h
+/// Internal: the one place where the stages of the method run, in order, on
+/// flat inputs: visibility and data term, face geometry, coarse solve, prior,
+/// fine solve (or the argmax labeling). Every entry point calls it:
+/// label_views and label_scene (label_faces.h), the FaceListGraph functions
+/// (face_graph_labeling.h), label_from_data_costs, the `sml` program and its
+/// bench; none of them runs a stage itself. Not part of the stable API.
+
+#include <sml/labeling_options.h>
+#include <sml/mesh.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace sml::internal {
+
+using Face_adjacency = std::vector<std::array<std::uint32_t, 2>>;
+
+/// The inputs of a labeling. A stage whose result is given is skipped: with
+/// `data_costs`, the data term; with `geometry`, the geometry stage.
+struct Labeling_input
+{
+  /// The mesh as flat arrays, in the coordinates of the views' poses; needed
+  /// unless both `geometry` and `data_costs` are given.
+  const Triangle_arrays* triangles = nullptr;
+  /// The face pairs of the user's mesh that share an edge (its own notion of
+  /// neighbours, e.g. a Surface_mesh's halfedges), computed in the geometry
+  /// stage; empty: mesh_face_adjacency(*triangles).
+  std::function<Face_adjacency()> adjacency;
+  /// Face normals of the user's own (a normal property map); null: computed.
+  const std::vector<Eigen::Vector3d>* normals = nullptr;
+  /// Precomputed geometry (label_from_data_costs); null: computed.
+  const Face_geometry* geometry = nullptr;
+  /// The views whose scores make the data term (through options.data.likelihoods).
+  const std::vector<View>* views = nullptr;
+  /// \f$E_{data}\f$ of the caller's own, row-major faces x classes; null: from the views.
+  const std::vector<float>* data_costs = nullptr;
+  /// The classes, index order (their colours decode palette PNGs, their
+  /// orientations serve the gravity prior).
+  const std::vector<Class_info>* classes = nullptr;
+  /// Ground-truth face labels, for Histogram_source::ground_truth; null or empty: none.
+  const std::vector<int>* ground_truth = nullptr;
+};
+
+/// Runs the stages. `report` of the result holds every stage's seconds;
+/// `options.stage_done` is called after each stage that ran.
+/// \throws Input_error for a bad likelihood source, std::invalid_argument for
+/// inconsistent inputs (sizes, an unknown prior, options out of range)
+Scene_labeling run_labeling(const Labeling_input& input, const Labeling_options& options);
+
+} // namespace sml::internal
+
+#endif // SML_INTERNAL_RUN_LABELING_H

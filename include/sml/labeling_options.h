@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_LABELING_OPTIONS_H
+#define SML_LABELING_OPTIONS_H
+
+/// \file labeling_options.h
+/// What a labeling is asked to do (Labeling_options), what it did
+/// (Labeling_report) and what it returns (Scene_labeling); the face geometry
+/// the MRF stages read. Every entry point (label_scene, label_views, the
+/// FaceListGraph label_faces, the `sml` program, the bench) takes these
+/// structs, so their defaults are the library's, stated once, here.
+
+#include <sml/data_term.h>
+#include <sml/mrf/alpha_expansion.h>
+#include <sml/mrf/potts_solver.h>
+#include <sml/priors/global_normal_prior.h>
+#include <sml/priors/local_normal_prior.h>
+#include <sml/priors/robust_normal_prior.h>
+#include <sml/scene.h>
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sml {
+
+enum class Labeling_method { mrf, argmax };
+/// The priors that ship with sml, for code written before priors became an
+/// open set (see priors/prior_registry.h): each converts to the `Prior` of the
+/// same name. `robust`: the local prior estimated robustly (robust_normal_prior.h).
+enum class Prior_kind { local, none, gravity, global, robust };
+/// Where the local histograms come from: the coarse labeling (the method), or
+/// the ground-truth face labels (an oracle, for analysis only).
+enum class Histogram_source { coarse, ground_truth };
+
+/// The registry name of a built-in prior ("local", "none", ...).
+const char* prior_name(Prior_kind prior);
+/// Parses the name of a built-in prior; false for any other name (a
+/// registered prior is named by a Prior of its name).
+bool parse_prior(const std::string& name, Prior_kind& prior);
+
+/// The weights \f$\mu_1, \mu_2, \mu_3\f$ of the energy (label_faces.h).
+struct Energy_weights
+{
+  double mu1 = 0.2, mu2 = 0.2, mu3 = 1.0;
+};
+
+struct Prior_entry;
+
+/// The orientation prior of a labeling: the name of a registered prior
+/// (priors/prior_registry.h), or a prior of the caller's own. Converts from
+/// `Prior_kind` and from a name, so `o.prior = Prior_kind::gravity` and
+/// `o.prior = "gravity"` both work.
+class Prior
+{
+public:
+  /// The paper's prior, "local".
+  Prior();
+  Prior(Prior_kind kind);
+  Prior(std::string name);
+  Prior(const char* name);
+  /// A prior that is not in the registry (see custom_prior()).
+  explicit Prior(std::shared_ptr<const Prior_entry> entry);
+
+  /// The name: the registry's, or the custom entry's.
+  const std::string& name() const { return m_name; }
+  /// The entry: the custom one, or the registry's of this name.
+  /// \throws std::invalid_argument when no prior of this name is registered
+  const Prior_entry& entry() const;
+
+  friend bool operator==(const Prior& p, Prior_kind k) { return p.m_name == prior_name(k); }
+  friend bool operator!=(const Prior& p, Prior_kind k) { return !(p == k); }
+  friend bool operator==(const Prior& a, const Prior& b) { return a.m_name == b.m_name && a.m_custom == b.m_custom; }
+
+private:
+  std::string m_name;
+  std::shared_ptr<const Prior_entry> m_custom;
+};
+
+/// The name of a prior (its registry name).
+inline const char* prior_name(const Prior& prior) { return prior.name().c_str(); }
+
+/// The paper's weights for a built-in prior: local and none (0.2, 0.2, 1.0);
+/// gravity (0.4, 1.0, 1.0); global (0.2, 0.4, 0.4). The paper gives two numbers
+/// for Blaha et al. (0.4, 1.0): we read them as \f$\mu_1, \mu_2\f$ of our
+/// energy and keep \f$\mu_3 = 1\f$.
+Energy_weights default_energy_weights(Prior_kind prior);
+/// The default weights of any prior (its registry entry's).
+Energy_weights default_energy_weights(const Prior& prior);
+
+struct Labeling_options
+{
+  Labeling_method method = Labeling_method::mrf;
+  /// The orientation prior (default "local", the paper's).
+  Prior prior;
+  /// Unset weights take the prior's default_energy_weights.
+  std::optional<double> mu1, mu2, mu3;
+  /// Weight of \f$E_{smooth}\f$ in the coarse labeling (the paper's \f$E_{simpl}\f$ has 1).
+  double coarse_smoothness = 1.0;
+  /// Floor of the normalised likelihood in \f$E_{data}\f$.
+  float data_epsilon = 1e-4f;
+  Local_prior_options local;
+  /// The robust knobs of the "robust" prior (its lattice and bins are `local`'s).
+  Robust_prior_options robust;
+  Global_prior_options global;
+  /// The "up" direction of the gravity prior (the opposite of gravity).
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Histogram_source histograms_from = Histogram_source::coarse;
+  /// Sweeps, tolerance and capacity precision of alpha-expansion.
+  Alpha_expansion_options solver;
+  /// The solver of the coarse and fine MRFs; empty: sml's alpha-expansion
+  /// (potts_solver(Sml_alpha_expansion_tag())). CGAL's
+  /// `alpha_expansion_graphcut` is potts_solver(Cgal_alpha_expansion_tag()).
+  Potts_solver solver_backend;
+  /// Visibility, likelihood source, palette and progress of the data term.
+  Data_term_options data;
+  /// Called at the end of each stage with its name ("visibility+data", "graph",
+  /// "coarse solve", "prior", "fine solve"), in that order, by every entry
+  /// point; stages an entry point skips (data costs given, argmax) are not
+  /// called. Lets a caller measure what the report's wall seconds do not hold
+  /// (CPU time, memory). May be empty.
+  std::function<void(const char* stage)> stage_done;
+};
+
+/// A value of a prior's parameters in the report.
+struct Prior_parameter
+{
+  std::string key;
+  double number = 0.0;
+  bool is_bool = false;
+};
+
+/// What a run did, for report.json.
+struct Labeling_report
+{
+  Energy_weights weights;
+  std::size_t faces = 0, edges = 0, unseen_faces = 0, faces_without_normal = 0;
+  std::vector<View_coverage> views;
+  double data_seconds = 0;        ///< visibility and data term
+  double graph_seconds = 0;       ///< face geometry and adjacency
+  double coarse_seconds = 0;      ///< coarse labeling
+  double prior_seconds = 0;       ///< histograms (or the other priors' statistics) and costs
+  double histogram_seconds = 0;   ///< of which: the lattice histograms
+  double fine_seconds = 0;        ///< fine labeling
+  Alpha_expansion_result coarse, fine;
+  Local_prior_stats local;
+  /// Energy terms of the final labeling (unweighted sums).
+  double data_energy = 0, prior_energy = 0, disc_energy = 0, smooth_energy = 0, total_energy = 0;
+};
+
+/// The geometry the labeling needs, computed once per mesh: unit normals,
+/// centroids, areas and the face adjacency (one pair per interior edge).
+struct Face_geometry
+{
+  std::vector<Eigen::Vector3d> normals, centroids;
+  std::vector<double> areas;
+  std::vector<std::array<std::uint32_t, 2>> adjacency;
+};
+
+/// The result of a labeling.
+struct Scene_labeling
+{
+  std::vector<int> labels;
+  std::vector<float> posteriors;  ///< normalised data-term posteriors, faces x classes (empty when costs were given)
+  Labeling_report report;
+};
+
+} // namespace sml
+
+#endif // SML_LABELING_OPTIONS_H

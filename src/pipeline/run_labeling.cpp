@@ -1,0 +1,190 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The stage sequence of the method, once: every entry point calls run_labeling.
+#include <sml/internal/run_labeling.h>
+
+#include <sml/data_term.h>
+#include <sml/label_faces.h>
+#include <sml/likelihood_source.h>
+#include <sml/mrf/mesh_potts_graph.h>
+#include <sml/priors/prior_common.h>
+#include <sml/priors/prior_registry.h>
+#include <sml/visibility.h>
+
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+
+namespace sml::internal {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+void stage_done(const Labeling_options& options, const char* stage)
+{
+  if (options.stage_done) options.stage_done(stage);
+}
+
+/// Stage 1: visibility and the data term, one view at a time.
+Class_evidence data_stage(const Triangle_arrays& triangles, const std::vector<View>& views,
+                          const std::vector<Class_info>& classes, const Labeling_options& options)
+{
+  const Visibility_context visibility(triangles);
+  Data_term_options data = options.data;
+  if (data.palette.empty())
+    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
+  return accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
+}
+
+/// Stage 2: normals, centroids, areas and the face adjacency.
+Face_geometry geometry_stage(const Labeling_input& in)
+{
+  return compute_face_geometry(*in.triangles, in.adjacency ? in.adjacency() : mesh_face_adjacency(*in.triangles),
+                               in.normals);
+}
+
+/// The Potts problem with edge weights mu3 + mu2 * disc_e, where disc_e is
+/// the discontinuity factor exp(-angle^2 / (2 (pi/2)^2)) of edge e.
+Potts_problem make_problem(const Face_geometry& g, const std::vector<double>& disc, const std::vector<float>& unary,
+                           int C, double mu2, double mu3)
+{
+  Potts_problem p;
+  p.num_nodes = g.normals.size();
+  p.num_labels = C;
+  p.unary.assign(unary.begin(), unary.end());
+  p.edges = g.adjacency;
+  p.weights.resize(disc.size());
+  for (std::size_t e = 0; e < disc.size(); ++e) p.weights[e] = mu3 + mu2 * disc[e];
+  return p;
+}
+
+/// Stages 3 to 5: the coarse solve (when the prior needs it), the prior's cost
+/// table, the fine solve; then the terms of the final energy.
+std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& data_costs,
+                            const std::vector<Class_info>& classes, const std::vector<int>& ground_truth,
+                            const Labeling_options& options, Labeling_report& report)
+{
+  const int C = static_cast<int>(classes.size());
+  const std::size_t F = g.normals.size();
+  if (data_costs.size() != F * std::size_t(C))
+    throw std::invalid_argument("labeling: data costs are not faces x classes");
+  const Prior_entry& prior_entry = options.prior.entry();
+  const Potts_solver& solver = solver_or_default(options.solver_backend);
+
+  Energy_weights w = prior_entry.default_weights;
+  if (options.mu1) w.mu1 = *options.mu1;
+  if (options.mu2) w.mu2 = *options.mu2;
+  if (options.mu3) w.mu3 = *options.mu3;
+  report.weights = w;
+  report.faces = F;
+  report.edges = g.adjacency.size();
+  report.faces_without_normal = 0;
+  for (const auto& n : g.normals)
+    if (!has_normal_direction(n)) ++report.faces_without_normal;
+
+  // The discontinuity factor of every edge, shared by the coarse and fine problems.
+  const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
+
+  // Coarse labeling: E_data + coarse_smoothness * E_smooth (the paper's E_simpl).
+  auto t0 = Clock::now();
+  std::vector<int> coarse;
+  if (prior_entry.needs_coarse && prior_entry.needs_coarse(options)) {
+    const Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
+    report.coarse = solver.solve(p, coarse, options.solver, Solve_stage::coarse);
+  }
+  report.coarse_seconds = seconds_since(t0);
+  stage_done(options, "coarse solve");
+
+  // The orientation prior.
+  t0 = Clock::now();
+  std::vector<float> prior;
+  if (prior_entry.costs) {
+    const Prior_input input{g, coarse, data_costs, classes, ground_truth, options};
+    prior = prior_entry.costs(input, report);
+    if (!prior.empty() && prior.size() != F * std::size_t(C))
+      throw std::invalid_argument("prior '" + prior_entry.name + "' returned " + std::to_string(prior.size()) +
+                                  " costs, expected faces x classes = " + std::to_string(F * std::size_t(C)));
+  }
+  report.prior_seconds = seconds_since(t0);
+  stage_done(options, "prior");
+
+  // Fine labeling: every term.
+  t0 = Clock::now();
+  std::vector<float> unary = data_costs;
+  if (!prior.empty())
+    for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
+  const Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
+  std::vector<int> labels = coarse;  // warm start from the coarse labeling when there is one
+  report.fine = solver.solve(fine, labels, options.solver, Solve_stage::fine);
+  report.fine_seconds = seconds_since(t0);
+  stage_done(options, "fine solve");
+
+  // The terms of the final energy, unweighted.
+  report.data_energy = report.prior_energy = report.disc_energy = report.smooth_energy = 0.0;
+  for (std::size_t f = 0; f < F; ++f) {
+    report.data_energy += data_costs[f * C + labels[f]];
+    if (!prior.empty()) report.prior_energy += prior[f * C + labels[f]];
+  }
+  for (std::size_t e = 0; e < g.adjacency.size(); ++e)
+    if (labels[g.adjacency[e][0]] != labels[g.adjacency[e][1]]) {
+      report.smooth_energy += 1.0;
+      report.disc_energy += disc[e];
+    }
+  report.total_energy = report.fine.energy;
+  return labels;
+}
+
+} // namespace
+
+Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& options)
+{
+  if (!in.classes || in.classes->empty()) throw std::invalid_argument("labeling: no classes");
+  if ((!in.data_costs || !in.geometry) && !in.triangles)
+    throw std::invalid_argument("labeling: no triangles");
+  static const std::vector<int> no_ground_truth;
+  const std::vector<int>& ground_truth = in.ground_truth ? *in.ground_truth : no_ground_truth;
+  options.prior.entry();  // an unknown prior fails before any work
+  Scene_labeling out;
+  Labeling_report& report = out.report;
+
+  std::optional<Class_evidence> evidence;
+  std::vector<float> own_costs;
+  if (!in.data_costs) {
+    if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
+    const auto t0 = Clock::now();
+    evidence = data_stage(*in.triangles, *in.views, *in.classes, options);
+    report.views = evidence->views;
+    report.unseen_faces = evidence->num_unseen();
+    out.posteriors = class_posteriors(*evidence);
+    report.data_seconds = seconds_since(t0);
+    stage_done(options, "visibility+data");
+  }
+
+  std::optional<Face_geometry> own_geometry;
+  if (!in.geometry) {
+    const auto t0 = Clock::now();
+    own_geometry = geometry_stage(in);
+    report.graph_seconds = seconds_since(t0);
+    stage_done(options, "graph");
+  }
+  const Face_geometry& geometry = in.geometry ? *in.geometry : *own_geometry;
+  report.faces = geometry.normals.size();
+  report.edges = geometry.adjacency.size();
+
+  if (options.method == Labeling_method::argmax) {
+    if (!evidence) throw std::invalid_argument("labeling: the argmax method needs views, not data costs");
+    out.labels = argmax_labels(*evidence, geometry.adjacency);
+    return out;
+  }
+  if (evidence) {
+    own_costs = data_costs(*evidence, options.data_epsilon);
+    evidence.reset();  // the evidence is F x C doubles: not kept through the solves
+  }
+  const std::vector<float>& costs = in.data_costs ? *in.data_costs : own_costs;
+  out.labels = mrf_stages(geometry, costs, *in.classes, ground_truth, options, report);
+  return out;
+}
+
+} // namespace sml::internal
