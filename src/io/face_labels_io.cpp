@@ -105,6 +105,17 @@ std::vector<int> read_ply_labels(const std::filesystem::path& path, std::size_t 
   auto need = [&](std::size_t n) {
     if (static_cast<std::size_t>(end - p) < n) throw Input_error(path, "truncated PLY body");
   };
+  // Reads a property's list count (1 for a scalar) and leaves `p` on its values.
+  auto value_count = [&](const Ply_property& prop) {
+    std::size_t n = 1;
+    if (prop.is_list) {
+      need(ply_type_size(prop.count_type));
+      n = static_cast<std::size_t>(read_ply_integer(p, prop.count_type));
+      p += ply_type_size(prop.count_type);
+    }
+    need(n * ply_type_size(prop.type));
+    return n;
+  };
   for (int e = 0; e < face_element; ++e) {
     const Ply_element& el = header.elements[e];
     const std::size_t fixed = el.fixed_size();
@@ -114,29 +125,14 @@ std::vector<int> read_ply_labels(const std::filesystem::path& path, std::size_t 
       continue;
     }
     for (std::size_t i = 0; i < el.count; ++i)
-      for (const Ply_property& prop : el.properties) {
-        std::size_t n = 1;
-        if (prop.is_list) {
-          need(ply_type_size(prop.count_type));
-          n = static_cast<std::size_t>(read_ply_integer(p, prop.count_type));
-          p += ply_type_size(prop.count_type);
-        }
-        need(n * ply_type_size(prop.type));
-        p += n * ply_type_size(prop.type);
-      }
+      for (const Ply_property& prop : el.properties) p += value_count(prop) * ply_type_size(prop.type);
   }
   const Ply_type label_type = faces.properties[label_property].type;
   for (std::size_t f = 0; f < faces.count; ++f) {
     long long value = 0;
     for (int k = 0; k < static_cast<int>(faces.properties.size()); ++k) {
       const Ply_property& prop = faces.properties[k];
-      std::size_t n = 1;
-      if (prop.is_list) {
-        need(ply_type_size(prop.count_type));
-        n = static_cast<std::size_t>(read_ply_integer(p, prop.count_type));
-        p += ply_type_size(prop.count_type);
-      }
-      need(n * ply_type_size(prop.type));
+      const std::size_t n = value_count(prop);
       if (k == label_property) value = read_ply_integer(p, label_type);
       p += n * ply_type_size(prop.type);
     }

@@ -197,29 +197,31 @@ std::string shape_string(const std::vector<long long>& shape)
 }
 
 // Rejects NaN, inf and negative scores (-0 is accepted: it is zero), by bit
-// tests on the raw storage, in one pass; names the first bad value.
-void check_float32(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, int width, int C)
+// tests on the raw storage of an IEEE type of `Bits` bits, in one pass; names
+// the first bad value.
+template <typename Bits>
+void check_ieee(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, int width, int C,
+                Bits exponent_mask, Bits mantissa_mask)
 {
-  const std::size_t n = bytes.size() / 4;
+  const Bits sign_mask = Bits(Bits(1) << (8 * sizeof(Bits) - 1));
+  const std::size_t n = bytes.size() / sizeof(Bits);
   const std::uint8_t* p = bytes.data();
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t b;
-    std::memcpy(&b, p + 4 * i, 4);
-    if ((b & 0x7f800000u) == 0x7f800000u) bad_value(path, i, width, C, (b & 0x007fffffu) ? "NaN" : "infinite");
-    if ((b & 0x80000000u) && (b & 0x7fffffffu)) bad_value(path, i, width, C, "negative");
+    Bits b;
+    std::memcpy(&b, p + sizeof(Bits) * i, sizeof(Bits));
+    if ((b & exponent_mask) == exponent_mask) bad_value(path, i, width, C, (b & mantissa_mask) ? "NaN" : "infinite");
+    if ((b & sign_mask) && (b & Bits(~sign_mask))) bad_value(path, i, width, C, "negative");
   }
+}
+
+void check_float32(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, int width, int C)
+{
+  check_ieee<std::uint32_t>(path, bytes, width, C, 0x7f800000u, 0x007fffffu);
 }
 
 void check_float16(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes, int width, int C)
 {
-  const std::size_t n = bytes.size() / 2;
-  const std::uint8_t* p = bytes.data();
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint16_t b;
-    std::memcpy(&b, p + 2 * i, 2);
-    if ((b & 0x7c00u) == 0x7c00u) bad_value(path, i, width, C, (b & 0x03ffu) ? "NaN" : "infinite");
-    if ((b & 0x8000u) && (b & 0x7fffu)) bad_value(path, i, width, C, "negative");
-  }
+  check_ieee<std::uint16_t>(path, bytes, width, C, 0x7c00u, 0x03ffu);
 }
 
 Likelihood_image read_npy_likelihood(const std::filesystem::path& path, int num_classes)

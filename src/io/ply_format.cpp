@@ -152,35 +152,28 @@ Ply_header parse_ply_header(const std::filesystem::path& path, std::string_view 
   return header;
 }
 
-double read_ply_scalar(const unsigned char* p, Ply_type t)
+namespace {
+/// The value of type `t` at `p`, converted to T (floats truncated for integers).
+template <typename T>
+T read_ply_value(const unsigned char* p, Ply_type t)
 {
   switch (t) {
-  case Ply_type::int8: return load<std::int8_t>(p);
-  case Ply_type::uint8: return load<std::uint8_t>(p);
-  case Ply_type::int16: return load<std::int16_t>(p);
-  case Ply_type::uint16: return load<std::uint16_t>(p);
-  case Ply_type::int32: return load<std::int32_t>(p);
-  case Ply_type::uint32: return load<std::uint32_t>(p);
-  case Ply_type::float32: return load<float>(p);
-  case Ply_type::float64: return load<double>(p);
+  case Ply_type::int8: return static_cast<T>(load<std::int8_t>(p));
+  case Ply_type::uint8: return static_cast<T>(load<std::uint8_t>(p));
+  case Ply_type::int16: return static_cast<T>(load<std::int16_t>(p));
+  case Ply_type::uint16: return static_cast<T>(load<std::uint16_t>(p));
+  case Ply_type::int32: return static_cast<T>(load<std::int32_t>(p));
+  case Ply_type::uint32: return static_cast<T>(load<std::uint32_t>(p));
+  case Ply_type::float32: return static_cast<T>(load<float>(p));
+  case Ply_type::float64: return static_cast<T>(load<double>(p));
   }
-  return 0.0;
+  return T(0);
 }
+} // namespace
 
-long long read_ply_integer(const unsigned char* p, Ply_type t)
-{
-  switch (t) {
-  case Ply_type::int8: return load<std::int8_t>(p);
-  case Ply_type::uint8: return load<std::uint8_t>(p);
-  case Ply_type::int16: return load<std::int16_t>(p);
-  case Ply_type::uint16: return load<std::uint16_t>(p);
-  case Ply_type::int32: return load<std::int32_t>(p);
-  case Ply_type::uint32: return load<std::uint32_t>(p);
-  case Ply_type::float32: return static_cast<long long>(load<float>(p));
-  case Ply_type::float64: return static_cast<long long>(load<double>(p));
-  }
-  return 0;
-}
+double read_ply_scalar(const unsigned char* p, Ply_type t) { return read_ply_value<double>(p, t); }
+
+long long read_ply_integer(const unsigned char* p, Ply_type t) { return read_ply_value<long long>(p, t); }
 
 } // namespace internal
 } // namespace sml

@@ -7,15 +7,16 @@ namespace sml::internal {
 
 Prior_entry global_prior_entry()
 {
-  Prior_entry e;
-  e.name = "global";
-  e.description = "Romanoni et al. 2017: one normal distribution per class over the scene, from a coarse labeling";
-  e.default_weights = {0.2, 0.4, 0.4};
-  e.needs_coarse = [](const Labeling_options&) { return true; };
-  e.costs = [](const Prior_input& in, Labeling_report&) {
-    return global_normal_prior(in.geometry.normals, in.coarse_labels, in.num_classes(), in.options.global);
-  };
-  return e;
+  return Prior_entry{
+    /* name */ "global",
+    /* description */ "Romanoni et al. 2017: one normal distribution per class over the scene, from a coarse labeling",
+    /* default_weights */ {0.2, 0.4, 0.4},
+    /* needs_coarse */ [](const Labeling_options&) { return true; },
+    /* costs */
+    [](const Prior_input& in, Labeling_report&) {
+      return global_normal_prior(in.geometry.normals, in.coarse_labels, in.num_classes(), in.options.global);
+    },
+    /* parameters */ {}};
 }
 
 } // namespace sml::internal

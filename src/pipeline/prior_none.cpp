@@ -6,11 +6,13 @@ namespace sml::internal {
 
 Prior_entry none_prior_entry()
 {
-  Prior_entry e;
-  e.name = "none";
-  e.description = "no orientation prior: data term, Potts smoothness and the discontinuity term only";
-  e.default_weights = {0.2, 0.2, 1.0};
-  return e;
+  return Prior_entry{
+    /* name */ "none",
+    /* description */ "no orientation prior: data term, Potts smoothness and the discontinuity term only",
+    /* default_weights */ {0.2, 0.2, 1.0},
+    /* needs_coarse */ {},
+    /* costs */ {},
+    /* parameters */ {}};
 }
 
 } // namespace sml::internal

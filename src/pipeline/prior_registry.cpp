@@ -5,6 +5,7 @@
 #include "pipeline/builtin_priors.h"
 
 #include <deque>
+#include <iterator>
 #include <mutex>
 #include <stdexcept>
 
@@ -71,23 +72,18 @@ void register_prior(Prior_entry entry)
   r.entries.push_back(std::move(entry));
 }
 
-const char* prior_name(Prior_kind prior)
-{
-  switch (prior) {
-  case Prior_kind::local: return "local";
-  case Prior_kind::none: return "none";
-  case Prior_kind::gravity: return "gravity";
-  case Prior_kind::global: return "global";
-  case Prior_kind::robust: return "robust";
-  }
-  return "?";
-}
+namespace {
+/// The names of Prior_kind, in its order.
+constexpr const char* builtin_prior_names[] = {"local", "none", "gravity", "global", "robust"};
+} // namespace
+
+const char* prior_name(Prior_kind prior) { return builtin_prior_names[static_cast<int>(prior)]; }
 
 bool parse_prior(const std::string& name, Prior_kind& prior)
 {
-  for (Prior_kind p : {Prior_kind::local, Prior_kind::none, Prior_kind::gravity, Prior_kind::global, Prior_kind::robust})
-    if (name == prior_name(p)) {
-      prior = p;
+  for (int k = 0; k < int(std::size(builtin_prior_names)); ++k)
+    if (name == builtin_prior_names[k]) {
+      prior = static_cast<Prior_kind>(k);
       return true;
     }
   return false;

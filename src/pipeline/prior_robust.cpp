@@ -7,25 +7,26 @@ namespace sml::internal {
 
 Prior_entry robust_prior_entry()
 {
-  Prior_entry e;
-  e.name = "robust";
-  e.description = "the local histograms weighted by data-term confidence and shrunk towards larger cells";
-  e.default_weights = {0.2, 0.2, 1.0};
-  e.needs_coarse = [](const Labeling_options&) { return true; };
-  e.costs = [](const Prior_input& in, Labeling_report& report) {
-    std::vector<float> costs = robust_normal_prior(in.geometry.normals, in.geometry.centroids, in.coarse_labels,
-                                                   in.data_costs, in.num_classes(), in.options.local,
-                                                   in.options.robust, &report.local);
-    report.histogram_seconds = report.local.histogram_seconds;
-    return costs;
-  };
-  e.parameters = [](const Labeling_options& o) {
-    return std::vector<Prior_parameter>{{"confidence_exponent", o.robust.confidence_exponent, false},
-                                        {"require_agreement", double(o.robust.require_agreement), true},
-                                        {"pseudo_count", o.robust.pseudo_count, false},
-                                        {"multiscale", double(o.robust.multiscale), true}};
-  };
-  return e;
+  return Prior_entry{
+    /* name */ "robust",
+    /* description */ "the local histograms weighted by data-term confidence and shrunk towards larger cells",
+    /* default_weights */ {0.2, 0.2, 1.0},
+    /* needs_coarse */ [](const Labeling_options&) { return true; },
+    /* costs */
+    [](const Prior_input& in, Labeling_report& report) {
+      std::vector<float> costs =
+        robust_normal_prior(in.geometry.normals, in.geometry.centroids, in.coarse_labels, in.data_costs,
+                            in.num_classes(), in.options.local, in.options.robust, &report.local);
+      report.histogram_seconds = report.local.histogram_seconds;
+      return costs;
+    },
+    /* parameters */
+    [](const Labeling_options& o) {
+      return std::vector<Prior_parameter>{{"confidence_exponent", o.robust.confidence_exponent, false},
+                                          {"require_agreement", double(o.robust.require_agreement), true},
+                                          {"pseudo_count", o.robust.pseudo_count, false},
+                                          {"multiscale", double(o.robust.multiscale), true}};
+    }};
 }
 
 } // namespace sml::internal

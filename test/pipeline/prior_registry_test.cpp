@@ -55,6 +55,8 @@ TEST(Prior_registry, the_manual_and_the_program_help_list_every_registered_prior
   const sml_test::Run_result help = sml_test::run_sml("label --help", scratch);
   EXPECT_EQ(help.exit_code, 0) << help.output;
   for (const sml::Prior_entry* e : sml::registered_priors()) {
+    // extension_points_test.cpp registers a toy prior when run in this process.
+    if (e->description.find("(a test prior)") != std::string::npos) continue;
     EXPECT_NE(manual.str().find("| `" + e->name + "` |"), std::string::npos)
       << "doc/manual.md has no row for the prior " << e->name;
     EXPECT_NE(help.output.find(e->name + ": " + e->description.substr(0, 30)), std::string::npos)
