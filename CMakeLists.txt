@@ -51,7 +51,10 @@ install(TARGETS sml_deps sml_core sml_io sml_visibility sml_data_term sml_priors
         EXPORT smlTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sml_dev
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY include/sml DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sml_dev)
+# label_pictures.h draws into OpenCV images for the evaluation and the program
+# only: no installed header holds an OpenCV type.
+install(DIRECTORY include/sml DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sml_dev
+        PATTERN "label_pictures.h" EXCLUDE)
 install(EXPORT smlTargets NAMESPACE sml:: DESTINATION ${SML_INSTALL_CMAKEDIR} COMPONENT sml_dev)
 configure_package_config_file(cmake/smlConfig.cmake.in ${PROJECT_BINARY_DIR}/smlConfig.cmake
                               INSTALL_DESTINATION ${SML_INSTALL_CMAKEDIR})

@@ -86,6 +86,14 @@ inline Class_evidence accumulate_class_evidence(const Scene& scene, const Visibi
   return accumulate_class_evidence(scene.views, scene.num_classes(), visibility, options);
 }
 
+/// The data term of a mesh given as flat arrays (in the coordinates of the
+/// views' poses): a Visibility_context over them, the class colours of
+/// `classes` as the palette when `options` has none, then
+/// accumulate_class_evidence.
+Class_evidence class_evidence_of_triangles(const Triangle_arrays& triangles, const std::vector<View>& views,
+                                           const std::vector<Class_info>& classes,
+                                           const Data_term_options& options = Data_term_options());
+
 /// \f$E_{data}\f$ as a row-major cost table; an unseen facet gets the uniform
 /// cost \f$\log C\f$ for every class (its label then comes from its neighbours).
 std::vector<float> data_costs(const Class_evidence& evidence, float epsilon = 1e-4f);

@@ -25,7 +25,12 @@
 #include <sml/mrf/mesh_potts_graph.h>
 #include <sml/mrf/potts_problem.h>
 // The pipeline
+#include <sml/face_graph_labeling.h>
 #include <sml/label_faces.h>
+#include <sml/likelihood_source.h>
+#include <sml/mrf/potts_solver.h>
+#include <sml/priors/prior_registry.h>
+#include <sml/priors/robust_normal_prior.h>
 // Output and evaluation
 #include <sml/atomic_file.h>
 #include <sml/evaluation.h>

@@ -184,4 +184,14 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   return ev;
 }
 
+Class_evidence class_evidence_of_triangles(const Triangle_arrays& triangles, const std::vector<View>& views,
+                                           const std::vector<Class_info>& classes, const Data_term_options& options)
+{
+  const Visibility_context visibility(triangles);
+  Data_term_options data = options;
+  if (data.palette.empty())
+    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
+  return accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
+}
+
 } // namespace sml

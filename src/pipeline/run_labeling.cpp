@@ -8,7 +8,6 @@
 #include <sml/mrf/mesh_potts_graph.h>
 #include <sml/priors/prior_common.h>
 #include <sml/priors/prior_registry.h>
-#include <sml/visibility.h>
 
 #include <chrono>
 #include <optional>
@@ -25,17 +24,6 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 void stage_done(const Labeling_options& options, const char* stage)
 {
   if (options.stage_done) options.stage_done(stage);
-}
-
-/// Stage 1: visibility and the data term, one view at a time.
-Class_evidence data_stage(const Triangle_arrays& triangles, const std::vector<View>& views,
-                          const std::vector<Class_info>& classes, const Labeling_options& options)
-{
-  const Visibility_context visibility(triangles);
-  Data_term_options data = options.data;
-  if (data.palette.empty())
-    for (const Class_info& c : classes) data.palette.push_back(c.rgb);
-  return accumulate_class_evidence(views, static_cast<int>(classes.size()), visibility, data);
 }
 
 /// Stage 2: normals, centroids, areas and the face adjacency.
@@ -154,7 +142,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   if (!in.data_costs) {
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
     const auto t0 = Clock::now();
-    evidence = data_stage(*in.triangles, *in.views, *in.classes, options);
+    evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, options.data);  // stage 1
     report.views = evidence->views;
     report.unseen_faces = evidence->num_unseen();
     out.posteriors = class_posteriors(*evidence);

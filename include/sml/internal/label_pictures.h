@@ -5,7 +5,8 @@
 // Internal (sml_evaluation, and the sml program): the pictures of labelings.
 // One colour convention for every picture the project draws (the evaluator's
 // panels, `sml render`, `sml label --overlays`): class colours of classes.txt,
-// background black, a face labeled -1 grey; and their atomic PNG writer.
+// background black, a face labeled -1 grey; and their atomic PNG writer. Not
+// installed (CMakeLists.txt): no installed header holds an OpenCV type.
 
 #include <sml/camera.h>
 #include <sml/io/likelihood_io.h>
