@@ -98,8 +98,10 @@ SML_NAMED_PARAMETER(threads, int, , )
 SML_NAMED_PARAMETER(labeling_options, Labeling_options, , )
 /// Ground-truth face labels (-1 = void) in face-index order, for histograms_from(ground_truth).
 SML_NAMED_PARAMETER(ground_truth_labels, std::vector<int>, , )
-/// Receives the normalised data-term posteriors, faces x classes in face-index order.
-SML_NAMED_PARAMETER(face_posteriors, std::vector<float>*, , )
+/// Where the normalised data-term posteriors go, faces x classes in face-index order.
+using Posteriors_output = std::vector<float>*;
+/// Receives the normalised data-term posteriors.
+SML_NAMED_PARAMETER(face_posteriors, Posteriors_output, , )
 #undef SML_NAMED_PARAMETER
 
 /// The solver chosen by its tag, as `CGAL::alpha_expansion_graphcut` takes one.

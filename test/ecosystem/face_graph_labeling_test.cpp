@@ -129,3 +129,95 @@ TEST(Face_graph_labeling, ThreadCountDoesNotChangeTheResult)
   const Class_evidence e1 = face_graph_class_evidence(a, scene.views, scene.classes);
   EXPECT_EQ(e1.num_faces(), a.number_of_faces());
 }
+
+// Every option of Labeling_options has its named parameter (issue 11): each
+// given parameter lands in its field, the others keep labeling_options' values.
+TEST(Face_graph_labeling, EveryNamedParameterSetsItsOption)
+{
+  Labeling_options base;
+  base.coarse_smoothness = 3.0;
+  int sweeps_seen = 0;
+  std::vector<std::string> stages;
+  const auto np =
+    sp::method(Labeling_method::argmax,
+    sp::prior(Prior("gravity"),
+    sp::mu1(0.7, sp::mu2(0.8, sp::mu3(0.9,
+    sp::data_epsilon(1e-3f, sp::cell_size(2.5, sp::cell_fraction(0.3, sp::azimuth_bins(9, sp::inclination_bins(5,
+    sp::histogram_normalization(Histogram_normalization::per_class, sp::local_epsilon(1e-2,
+    sp::robust_confidence_exponent(1.5, sp::robust_require_agreement(true, sp::robust_pseudo_count(7.0,
+    sp::robust_multiscale(false, sp::global_max_angular_deviation(0.9, sp::global_min_angular_deviation(0.05,
+    sp::global_epsilon(1e-4, sp::up(Eigen::Vector3d(0, 1, 0), sp::histograms_from(Histogram_source::ground_truth,
+    sp::max_sweeps(3, sp::relative_tolerance(1e-3, sp::capacity_precision(Capacity_precision::single_precision,
+    sp::sweep_done([&](int, int, double) { ++sweeps_seen; },
+    sp::solver_backend(Cgal_alpha_expansion_tag(),
+    sp::visibility_backend(Visibility_backend::ray_cast, sp::cull_back_faces(true, sp::record_subpixel_faces(false,
+    sp::subpixel_depth_tolerance(2e-3, sp::hard_confidence(0.7f, sp::class_palette(Class_palette{{{1, 2, 3}}},
+    sp::likelihood_source(std::make_shared<File_likelihood_source>(),
+    sp::data_progress([](std::size_t, std::size_t) {},
+    sp::stage_done([&](const char* s) { stages.push_back(s); },
+    sp::labeling_options(base))))))))))))))))))))))))))))))))))));
+  const Labeling_options o = internal::labeling_options_from(np);
+  EXPECT_EQ(o.method, Labeling_method::argmax);
+  EXPECT_EQ(o.prior.name(), "gravity");
+  EXPECT_EQ(*o.mu1, 0.7);
+  EXPECT_EQ(*o.mu2, 0.8);
+  EXPECT_EQ(*o.mu3, 0.9);
+  EXPECT_EQ(o.coarse_smoothness, 3.0);  // from labeling_options
+  EXPECT_EQ(o.data_epsilon, 1e-3f);
+  EXPECT_EQ(o.local.cell_size, 2.5);
+  EXPECT_EQ(o.local.cell_fraction, 0.3);
+  EXPECT_EQ(o.local.azimuth_bins, 9);
+  EXPECT_EQ(o.local.inclination_bins, 5);
+  EXPECT_EQ(o.local.normalization, Histogram_normalization::per_class);
+  EXPECT_EQ(o.local.epsilon, 1e-2);
+  EXPECT_EQ(o.robust.confidence_exponent, 1.5);
+  EXPECT_TRUE(o.robust.require_agreement);
+  EXPECT_EQ(o.robust.pseudo_count, 7.0);
+  EXPECT_FALSE(o.robust.multiscale);
+  EXPECT_EQ(o.global.max_angular_deviation, 0.9);
+  EXPECT_EQ(o.global.min_angular_deviation, 0.05);
+  EXPECT_EQ(o.global.epsilon, 1e-4);
+  EXPECT_EQ(o.up, Eigen::Vector3d(0, 1, 0));
+  EXPECT_EQ(o.histograms_from, Histogram_source::ground_truth);
+  EXPECT_EQ(o.solver.max_sweeps, 3);
+  EXPECT_EQ(o.solver.relative_tolerance, 1e-3);
+  EXPECT_EQ(o.solver.capacity_precision, Capacity_precision::single_precision);
+  ASSERT_TRUE(o.solver.sweep_done);
+  o.solver.sweep_done(1, 3, 0.0);
+  EXPECT_EQ(sweeps_seen, 1);
+  EXPECT_EQ(o.solver_backend.name, "cgal");
+  EXPECT_EQ(o.data.visibility.backend, Visibility_backend::ray_cast);
+  EXPECT_TRUE(o.data.visibility.cull_back_faces);
+  EXPECT_FALSE(o.data.visibility.record_subpixel_faces);
+  EXPECT_EQ(o.data.visibility.subpixel_depth_tolerance, 2e-3);
+  EXPECT_EQ(o.data.hard_confidence, 0.7f);
+  EXPECT_EQ(o.data.palette.size(), 1u);
+  EXPECT_TRUE(o.data.likelihoods);
+  EXPECT_TRUE(o.data.progress);
+  ASSERT_TRUE(o.stage_done);
+  o.stage_done("x");
+  EXPECT_EQ(stages, std::vector<std::string>{"x"});
+}
+
+// The FaceListGraph entry returns the posteriors and takes ground truth, as label_scene does.
+TEST(Face_graph_labeling, PosteriorsOutAndGroundTruthIn)
+{
+  const Scene scene = read_scene(sml_test::tiny_scene());
+  Mesh mesh = scene.mesh;
+  auto map = mesh.add_property_map<face_descriptor, int>("f:label", -1).first;
+  std::vector<float> posteriors;
+  std::vector<std::string> stages;
+  sml::label_faces(mesh, scene.views, scene.classes, map,
+                   sp::face_posteriors(&posteriors, sp::stage_done([&](const char* s) { stages.push_back(s); })));
+  EXPECT_EQ(posteriors, label_scene(scene).posteriors);
+  EXPECT_EQ(stages, (std::vector<std::string>{"visibility+data", "graph", "coarse solve", "prior", "fine solve"}));
+  ASSERT_FALSE(scene.gt_faces.empty());
+  Labeling_options oracle;
+  oracle.histograms_from = Histogram_source::ground_truth;
+  const Scene_labeling expected = label_scene(scene, oracle);
+  sml::label_faces(mesh, scene.views, scene.classes, map,
+                   sp::ground_truth_labels(scene.gt_faces, sp::histograms_from(Histogram_source::ground_truth)));
+  for (face_descriptor f : mesh.faces()) EXPECT_EQ(map[f], expected.labels[f.idx()]);
+  EXPECT_THROW(sml::label_faces(mesh, scene.views, scene.classes, map, sp::histograms_from(Histogram_source::ground_truth)),
+               std::invalid_argument);
+}
