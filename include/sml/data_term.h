@@ -98,6 +98,9 @@ Class_evidence class_evidence_of_triangles(const Triangle_arrays& triangles, con
 /// cost \f$\log C\f$ for every class (its label then comes from its neighbours).
 std::vector<float> data_costs(const Class_evidence& evidence, float epsilon = 1e-4f);
 
+/// data_costs() from the posteriors that class_posteriors() returned (no second pass over the evidence).
+std::vector<float> data_costs_from_posteriors(std::vector<float> posteriors, float epsilon = 1e-4f);
+
 /// Normalised per-facet posteriors \f$S_f(l) / \sum_{l'} S_f(l')\f$ (uniform for unseen facets).
 std::vector<float> class_posteriors(const Class_evidence& evidence);
 

@@ -24,16 +24,20 @@ std::vector<float> class_posteriors(const Class_evidence& ev)
   return p;
 }
 
-std::vector<float> data_costs(const Class_evidence& ev, float epsilon)
+std::vector<float> data_costs_from_posteriors(std::vector<float> posteriors, float epsilon)
 {
-  std::vector<float> cost = class_posteriors(ev);
   const float floor_cost = -std::log(epsilon);
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cost.size(), 1 << 14),
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, posteriors.size(), 1 << 14),
                     [&](const tbb::blocked_range<std::size_t>& r) {
                       for (std::size_t i = r.begin(); i != r.end(); ++i)
-                        cost[i] = cost[i] > epsilon ? -std::log(cost[i]) : floor_cost;
+                        posteriors[i] = posteriors[i] > epsilon ? -std::log(posteriors[i]) : floor_cost;
                     });
-  return cost;
+  return posteriors;
+}
+
+std::vector<float> data_costs(const Class_evidence& ev, float epsilon)
+{
+  return data_costs_from_posteriors(class_posteriors(ev), epsilon);
 }
 
 } // namespace sml

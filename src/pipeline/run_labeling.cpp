@@ -143,7 +143,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
     const auto t0 = Clock::now();
     evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, options.data);  // stage 1
-    report.views = evidence->views;
+    report.views = std::move(evidence->views);
     report.unseen_faces = evidence->num_unseen();
     out.posteriors = class_posteriors(*evidence);
     report.data_seconds = seconds_since(t0);
@@ -167,8 +167,8 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     return out;
   }
   if (evidence) {
-    own_costs = data_costs(*evidence, options.data_epsilon);
     evidence.reset();  // the evidence is F x C doubles: not kept through the solves
+    own_costs = data_costs_from_posteriors(out.posteriors, options.data_epsilon);
   }
   const std::vector<float>& costs = in.data_costs ? *in.data_costs : own_costs;
   out.labels = mrf_stages(geometry, costs, *in.classes, ground_truth, options, report);
