@@ -102,7 +102,12 @@ struct Label_metrics
   /// Mean of each score over the classes weighted by their support (the paper's "average").
   Class_scores average;
   double accuracy = 0;                 ///< correct / total (pixel or face accuracy)
-  double mean_iou = 0;                 ///< = overall.iou
+  double mean_iou = 0;                 ///< = overall.iou: over the classes in the ground truth or the prediction
+  /// Mean IoU over the classes of the ground truth only (support > 0): the
+  /// other common convention, which does not count a class predicted but absent
+  /// from the ground truth (its IoU is 0 in mean_iou).
+  double mean_iou_gt_classes = 0;
+  int num_gt_classes = 0;              ///< classes with support > 0
   std::uint64_t total = 0;             ///< scored samples
   std::uint64_t correct = 0;
   int num_present_classes = 0;

@@ -50,7 +50,10 @@ nlohmann::json metrics_json(const Label_metrics& m, const std::vector<Class_info
           {"correct", m.correct},
           {"accuracy", m.accuracy},
           {"mean_iou", m.mean_iou},
+          {"mean_iou_convention", "mean over the classes present in the ground truth or the prediction"},
+          {"mean_iou_gt_classes", m.mean_iou_gt_classes},
           {"num_present_classes", m.num_present_classes},
+          {"num_gt_classes", m.num_gt_classes},
           {"per_class", std::move(per_class)},
           {"overall", scores_json(m.overall)},
           {"average", scores_json(m.average)},
@@ -112,8 +115,12 @@ nlohmann::json evaluation_to_json(const Evaluation& evaluation, const std::vecto
   nlohmann::json j;
   j["pixel_accuracy"] = evaluation.pixels.accuracy;
   j["mean_iou"] = evaluation.pixels.mean_iou;
+  j["mean_iou_convention"] = "mean over the classes present in the ground truth or the prediction";
+  j["mean_iou_gt_classes"] = evaluation.pixels.mean_iou_gt_classes;
   j["face_accuracy"] = evaluation.faces ? nlohmann::json(evaluation.faces->accuracy) : nlohmann::json(nullptr);
   j["face_mean_iou"] = evaluation.faces ? nlohmann::json(evaluation.faces->mean_iou) : nlohmann::json(nullptr);
+  j["face_mean_iou_gt_classes"] =
+    evaluation.faces ? nlohmann::json(evaluation.faces->mean_iou_gt_classes) : nlohmann::json(nullptr);
   j["pixels"] = metrics_json(evaluation.pixels, classes);
   j["faces"] = evaluation.faces ? metrics_json(*evaluation.faces, classes) : nlohmann::json(nullptr);
   j["views"] = std::move(views);
@@ -140,16 +147,19 @@ std::string format_evaluation_table(const Evaluation& evaluation, const std::vec
   }
   char line[256];
   std::snprintf(line, sizeof line,
-                "pixel accuracy %.4f   mean IoU %.4f   (%llu pixels scored in %zu views; not scored: %llu void, "
+                "pixel accuracy %.4f   mean IoU %.4f over the %d classes in the ground truth or the prediction, "
+                "%.4f over the %d of the ground truth\n  (%llu pixels scored in %zu views; not scored: %llu void, "
                 "%llu background; %llu on unlabeled faces)\n",
-                m.accuracy, m.mean_iou, static_cast<unsigned long long>(m.total), evaluation.views.size(),
+                m.accuracy, m.mean_iou, m.num_present_classes, m.mean_iou_gt_classes, m.num_gt_classes, static_cast<unsigned long long>(m.total), evaluation.views.size(),
                 static_cast<unsigned long long>(void_pixels), static_cast<unsigned long long>(background),
                 static_cast<unsigned long long>(unlabeled));
   t += line;
   if (evaluation.faces) {
     const Label_metrics& f = *evaluation.faces;
-    std::snprintf(line, sizeof line, "face accuracy  %.4f   face mean IoU %.4f   (%llu faces scored)\n", f.accuracy,
-                  f.mean_iou, static_cast<unsigned long long>(f.total));
+    std::snprintf(line, sizeof line,
+                  "face accuracy  %.4f   face mean IoU %.4f (ground truth or prediction), %.4f (ground truth)   "
+                  "(%llu faces scored)\n",
+                  f.accuracy, f.mean_iou, f.mean_iou_gt_classes, static_cast<unsigned long long>(f.total));
   } else {
     std::snprintf(line, sizeof line, "face accuracy  -        face mean IoU -        (no gt_faces.txt)\n");
   }

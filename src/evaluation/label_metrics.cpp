@@ -68,6 +68,10 @@ Label_metrics compute_metrics(const Confusion_matrix& confusion)
     const Class_scores& s = r.classes.back();
     if (!s.present) continue;
     ++r.num_present_classes;
+    if (s.support > 0) {
+      ++r.num_gt_classes;
+      r.mean_iou_gt_classes += s.iou;
+    }
     add_scaled(r.overall, s, 1.0);
     add_scaled(r.average, s, double(s.support));
   }
@@ -76,6 +80,7 @@ Label_metrics compute_metrics(const Confusion_matrix& confusion)
   r.overall.support = r.average.support = r.total;
   r.overall.present = r.average.present = r.num_present_classes > 0;
   r.mean_iou = r.overall.iou;
+  if (r.num_gt_classes > 0) r.mean_iou_gt_classes /= r.num_gt_classes;
   return r;
 }
 

@@ -122,6 +122,9 @@ TEST(Label_metrics, overall_average_accuracy_and_mean_iou_by_hand)
   EXPECT_NEAR(r.average.recall, 80.0 / 110, eps);
   EXPECT_NEAR(r.accuracy, 80.0 / 110, eps);
   EXPECT_NEAR(r.mean_iou, (50.0 / 65 + 30.0 / 60) / 3, eps);
+  // The other convention: the two classes of the ground truth only (the third is only predicted).
+  EXPECT_EQ(r.num_gt_classes, 2);
+  EXPECT_NEAR(r.mean_iou_gt_classes, (50.0 / 65 + 30.0 / 60) / 2, eps);
   EXPECT_FALSE(std::isnan(r.overall.precision));
 }
 
