@@ -14,18 +14,24 @@
 //      of CGAL 5.5's Poisson reconstruction fail a precondition, or divide by zero in release);
 //   2. CGAL::remove_outliers (--outlier-percent of the points with the largest mean distance to
 //      their --neighbours nearest neighbours);
-//   3. CGAL::jet_estimate_normals, then each normal is turned towards the point's view
-//      direction (--orient cameras, the default) or oriented by CGAL::mst_orient_normals
-//      (--orient mst);
-//   4. the surface: --method poisson (CGAL::poisson_surface_reconstruction_delaunay, then the
+//   3. --smooth passes of CGAL::jet_smooth_point_set, CGAL::jet_estimate_normals, then each
+//      normal is turned towards the point's view direction (--orient cameras, the default) or
+//      oriented by CGAL::mst_orient_normals (--orient mst);
+//   4. the surface: --method afsr (CGAL::advancing_front_surface_reconstruction, candidate
+//      facets whose perimeter exceeds --perimeter times the average spacing refused; the
+//      default) or --method poisson (CGAL::poisson_surface_reconstruction_delaunay, then the
 //      faces with a vertex or centroid farther than --trim times the average spacing from every
-//      input point are removed) or --method afsr (CGAL::advancing_front_surface_reconstruction,
-//      candidate facets whose perimeter exceeds --perimeter times the average spacing refused);
-//   5. connected components (through shared edges) of fewer than --min-component faces are
-//      dropped; each component is oriented consistently (CGAL's orient_polygon_soup) and turned
-//      so that most of its faces face the cameras (normal towards the view directions of the
-//      nearest points);
-//   6. OUT.ply: binary little-endian PLY, double x y z, triangles only.
+//      input point are removed);
+//   5. orientation: each face is turned towards the view direction of the input point nearest
+//      to its centroid, and the mesh is cut (vertices copied) along the edges where two faces
+//      then disagree, so that the result stays a consistently oriented manifold
+//      (--face-orientation per-face, the default for afsr); or each consistently oriented
+//      component is turned as a whole by an area-weighted vote (component, the default for
+//      poisson);
+//   6. connected components (through shared edges) of fewer than --min-component faces are
+//      dropped;
+//   7. OUT.ply: binary little-endian PLY, double x y z, triangles only, written to OUT.ply.tmp
+//      and renamed.
 // Statistics and timings are printed on stdout, one "key: value" per line.
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -43,6 +49,7 @@
 #include <CGAL/mst_orient_normals.h>
 #include <CGAL/poisson_surface_reconstruction.h>
 #include <CGAL/property_map.h>
+#include <CGAL/Random.h>
 #include <CGAL/remove_outliers.h>
 
 #include <array>
@@ -440,11 +447,12 @@ int run(const Options& o)
   const auto centres = read_centres(o.model_dir + "/images.txt");
   std::size_t total = 0;
   std::vector<Sample> samples = read_points(o.model_dir + "/points3D.txt", centres, o, total);
-  stat("points_after_track_and_error_filter", double(samples.size()));
+  const std::size_t filtered = samples.size();
   const double diagonal = bbox_diagonal(samples);
   const std::size_t duplicates = merge_close_points(samples, o.merge_distance * diagonal);
   stat("images", double(centres.size()));
   stat("points_in_model", double(total));
+  stat("points_after_track_and_error_filter", double(filtered));
   stat("bbox_diagonal", diagonal);
   stat("close_points_merged", double(duplicates));
   stat("points_after_merge", double(samples.size()));
@@ -617,6 +625,9 @@ int run(const Options& o)
 int main(int argc, char** argv)
 {
   const Options o = parse(argc, argv);
+  // CGAL's default random generator is seeded from the clock; the Poisson surface mesher
+  // draws its initial points from it. A fixed seed makes the output reproducible.
+  CGAL::get_default_random() = CGAL::Random(0);
   try {
     return run(o);
   } catch (const std::exception& e) {
