@@ -6,6 +6,7 @@
 # ground-truth cameras and a mesh reconstructed from COLMAP's points with CGAL.
 # See tools/real_scene/README.md.
 set -euo pipefail
+export LC_ALL=C  # '.' as the decimal point in $EPOCHREALTIME and awk
 
 usage() {
   cat <<'EOF'
@@ -143,7 +144,7 @@ db="$work/database.db"
 rm -f "$db"
 extract() {
   local list _w _h params
-  while read -r list _w _h params; do
+  while read -r _w _h params list; do
     # shellcheck disable=SC2086  # sift_args is a list of options
     colmap feature_extractor --database_path "$db" --image_path "$dataset_dir/images" \
       --image_list_path "$list" \

@@ -12,7 +12,7 @@ t = -R^T C. (openMVG reads the same files as Pose3(R^T, C).)
 
 Sub-commands (numpy and the standard library only):
   groups GT_DIR OUT_DIR   one image list per distinct K and size, OUT_DIR/group_<k>.txt,
-                          and one line per group on stdout: "<list> <w> <h> fx,fy,cx,cy"
+                          and one line per group on stdout: "<w> <h> fx,fy,cx,cy <list>"
   model GT_DIR DB OUT     a COLMAP text model (cameras.txt, images.txt with empty
                           POINTS2D lines, empty points3D.txt) with the camera and image
                           ids that COLMAP's feature_extractor stored in the database DB
@@ -121,7 +121,7 @@ def cmd_groups(gt_dir, out_dir):
         with open(path, "w") as f:
             f.write("".join(n + "\n" for n in names))
         w, h, fx, fy, cx, cy = key
-        print(path, w, h, ",".join(fmt(p) for p in (fx, fy, cx, cy)))
+        print(w, h, ",".join(fmt(p) for p in (fx, fy, cx, cy)), path)
 
 
 def cmd_model(gt_dir, db_path, out_dir):
