@@ -34,13 +34,10 @@ sml_add_module(mrf         DEPENDS sml_core)
 sml_add_module(evaluation  DEPENDS sml_io sml_visibility)
 sml_add_module(synth       DEPENDS sml_io sml_visibility)
 sml_add_module(pipeline    DEPENDS sml_data_term sml_priors sml_mrf sml_evaluation)
-# Scores from the photos by a segmentation network (OpenCV DNN), a likelihood source of the data term.
-sml_add_module(segmentation DEPENDS sml_data_term)
-target_link_libraries(sml_segmentation PRIVATE opencv_dnn)
 
 add_library(sml INTERFACE)
 target_link_libraries(sml INTERFACE sml_core sml_io sml_visibility sml_data_term
-  sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline sml_segmentation)
+  sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline)
 add_library(sml::sml ALIAS sml)
 
 # The installed package: find_package(sml CONFIG) and target sml::sml. Only
@@ -50,7 +47,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(SML_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/sml)
 install(TARGETS sml_deps sml_core sml_io sml_visibility sml_data_term sml_priors sml_mrf sml_evaluation
-                sml_synth sml_pipeline sml_segmentation sml
+                sml_synth sml_pipeline sml
         EXPORT smlTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sml_dev
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
