@@ -14,6 +14,7 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -57,6 +58,18 @@ void check_ply_header(const std::filesystem::path& path)
   std::size_t number = 0;
   bool element = false;
   std::string current; // the element being declared
+  std::size_t current_line = 0;
+  std::vector<std::string> current_properties;
+  // CGAL's reader makes one point per vertex item even when the element has no
+  // coordinates: a property-less "element vertex +99999999" made 100 million
+  // points from a 100-byte file (fourth fuzz_mesh finding, out of memory).
+  auto end_of_element = [&] {
+    if (current != "vertex" && current != "vertices") return; // the names CGAL reads points from
+    for (const char* axis : {"x", "y", "z"})
+      if (std::find(current_properties.begin(), current_properties.end(), axis) == current_properties.end())
+        throw Input_error(path, current_line, "element " + current + ": no property " + axis +
+                                                ", expected the coordinates x, y and z");
+  };
   while (std::getline(in, line)) {
     ++number;
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -67,18 +80,29 @@ void check_ply_header(const std::filesystem::path& path)
       if (keyword != "ply") throw Input_error(path, 1, "expected 'ply', the PLY magic line");
       continue;
     }
-    if (keyword == "end_header") return;
+    if (keyword == "end_header") {
+      end_of_element();
+      return;
+    }
     if (keyword == "element") {
+      end_of_element();
       element = true;
+      current.clear();
+      current_properties.clear();
+      current_line = number;
       words >> current;
+      // The count is read as CGAL reads it (operator>> into size_t), which
+      // takes "+12" or "-1" (wrapped to 2^64 - 1): only plain digits pass here.
       // Every element takes at least one byte of the body: a larger count is
       // a corrupted header, which CGAL would allocate for (12 GB: fuzz_mesh).
       std::string count;
       words >> count;
+      if (count.empty() || count.find_first_not_of("0123456789") != std::string::npos)
+        throw Input_error(path, number, "element " + current + ": count " + internal::quoted(count.substr(0, 24)) +
+                                          ", expected a non-negative decimal integer");
       std::error_code ec;
       const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
-      if (!count.empty() && count.find_first_not_of("0123456789") == std::string::npos && !ec &&
-          (count.size() > 18 || std::stoull(count) > bytes))
+      if (!ec && (count.size() > 18 || std::stoull(count) > bytes))
         throw Input_error(path, number, "element " + current + ": count " + count.substr(0, 24) +
                                           " is more than a file of " + std::to_string(bytes) + " bytes can hold");
     } else if (keyword == "property") {
@@ -100,7 +124,8 @@ void check_ply_header(const std::filesystem::path& path)
       if (!ok)
         throw Input_error(path, number, "expected 'property <type> <name>' or 'property list <type> <type> <name>' "
                                         "with PLY types (char .. double, int8 .. float64)");
-      if (current == "vertex" && tok.size() == 2 && (tok[1] == "x" || tok[1] == "y" || tok[1] == "z") &&
+      current_properties.push_back(tok.back());
+      if ((current == "vertex" || current == "vertices") && tok.size() == 2 && (tok[1] == "x" || tok[1] == "y" || tok[1] == "z") &&
           tok[0] != "float" && tok[0] != "double" && tok[0] != "float32" && tok[0] != "float64")
         throw Input_error(path, number, "field " + tok[1] + ": type " + tok[0] + ", expected float or double");
     } else if (keyword != "format" && keyword != "comment" && keyword != "obj_info" && !keyword.empty())

@@ -208,6 +208,21 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   expect_input_error([&] { read_mesh(dir / "many.off"); }, {"many.off:2", "(511111111 vertices, 1 faces) are more than a file of"});
   write_text(dir / "many.ply", "ply\nformat ascii 1.0\nelement vertex 511111111\nproperty float x\nend_header\n0\n");
   expect_input_error([&] { read_mesh(dir / "many.ply"); }, {"many.ply:3", "element vertex: count 511111111 is more"});
+  // CGAL reads a count with operator>>: "+N" and "-1" (2^64 - 1) would pass a digits-only bound check; and a vertex
+  // element without coordinates makes one point per item from no bytes at all (fourth fuzz_mesh finding: 100 million
+  // points, out of memory, from a 100-byte file).
+  for (const char* count : {"+99999999", "-1", "0x10", "12abc"}) {
+    write_text(dir / "count.ply", std::string("ply\nformat ascii 1.0\nelement vertex ") + count + "\nend_header\n");
+    expect_input_error([&] { read_mesh(dir / "count.ply"); },
+                       {"count.ply:3", "element vertex: count '", "expected a non-negative decimal integer"});
+  }
+  write_text(dir / "nocoords.ply", "ply\nformat ascii 1.0\nelement vertex 90\nelement face 0\n"
+                                   "property list uchar int vertex_indices\nend_header\n");
+  expect_input_error([&] { read_mesh(dir / "nocoords.ply"); },
+                     {"nocoords.ply:3", "element vertex: no property x", "expected the coordinates x, y and z"});
+  write_text(dir / "noz.ply", "ply\nformat binary_little_endian 1.0\nelement vertices 2\nproperty float x\n"
+                              "property float y\nproperty uchar red\nend_header\n");
+  expect_input_error([&] { read_mesh(dir / "noz.ply"); }, {"noz.ply:3", "element vertices: no property z"});
   // Found by fuzz_mesh: CGAL read an STOFF vertex line's texture coordinates unchecked.
   write_text(dir / "texture.off", "STOFF\n4 0\n1 0 #0 01 0\n0 0 1\n 1 3");
   expect_input_error([&] { read_mesh(dir / "texture.off"); }, {"texture.off:5", "vertex 1: expected three coordinates"});
