@@ -22,6 +22,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SmlDependencies)
 include(SmlModules)
+include(GNUInstallDirs)
 
 # The pipeline, one library per stage (scene input -> visibility -> data term
 # -> priors -> MRF solve -> output/evaluation); sml::sml gathers them all.
@@ -34,10 +35,19 @@ sml_add_module(mrf         DEPENDS sml_core)
 sml_add_module(evaluation  DEPENDS sml_io sml_visibility)
 sml_add_module(synth       DEPENDS sml_io sml_visibility)
 sml_add_module(pipeline    DEPENDS sml_data_term sml_priors sml_mrf sml_evaluation)
+# Scores from the photos by a segmentation network (OpenCV DNN), a likelihood source of the data term.
+sml_add_module(segmentation DEPENDS sml_data_term)
+target_link_libraries(sml_segmentation PRIVATE opencv_dnn)
+# Models named on the command line (`--segmentation-model espnet_cityscapes`)
+# are looked for where they are installed, then in the source tree (a program
+# run from its build tree).
+target_compile_definitions(sml_segmentation PRIVATE
+  SML_MODELS_INSTALL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/sml/models"
+  SML_MODELS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/models")
 
 add_library(sml INTERFACE)
 target_link_libraries(sml INTERFACE sml_core sml_io sml_visibility sml_data_term
-  sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline)
+  sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline sml_segmentation)
 add_library(sml::sml ALIAS sml)
 
 # The installed package: find_package(sml CONFIG) and target sml::sml. Only
@@ -47,12 +57,14 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(SML_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/sml)
 install(TARGETS sml_deps sml_core sml_io sml_visibility sml_data_term sml_priors sml_mrf sml_evaluation
-                sml_synth sml_pipeline sml
+                sml_synth sml_pipeline sml_segmentation sml
         EXPORT smlTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sml_dev
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 # label_pictures.h draws into OpenCV images for the evaluation and the program
 # only: no installed header holds an OpenCV type.
+# The shipped segmentation model, with its licence (models/*/LICENSE).
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sml/models)
 install(DIRECTORY include/sml DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sml_dev
         PATTERN "label_pictures.h" EXCLUDE)
 install(EXPORT smlTargets NAMESPACE sml:: DESTINATION ${SML_INSTALL_CMAKEDIR} COMPONENT sml_dev)

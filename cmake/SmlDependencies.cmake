@@ -3,7 +3,9 @@
 find_package(CGAL 5.5 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Boost 1.74 REQUIRED COMPONENTS graph)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# dnn: the segmentation stage only (sml_segmentation links it; Debian's
+# libopencv-dev depends on libopencv-dnn-dev).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)

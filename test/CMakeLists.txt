@@ -4,7 +4,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 set(SML_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
-foreach(stage core io visibility data_term priors mrf evaluation synth pipeline ecosystem robustness)
+foreach(stage core io visibility data_term priors mrf evaluation synth pipeline segmentation ecosystem robustness)
   file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}/*.cpp)
   if(_tests)
     add_executable(test_${stage} ${_tests})
@@ -16,7 +16,7 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
       list(APPEND _libs sml_synth)
     endif()
     if(stage STREQUAL "pipeline" OR stage STREQUAL "ecosystem"
-       OR stage STREQUAL "robustness")
+       OR stage STREQUAL "robustness" OR stage STREQUAL "segmentation")
       set(_libs sml)
     endif()
     target_link_libraries(test_${stage} PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
@@ -31,7 +31,7 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
 endforeach()
 
 # The robustness and program tests run the real sml program.
-foreach(_t test_robustness test_pipeline)
+foreach(_t test_robustness test_pipeline test_segmentation)
   if(TARGET ${_t} AND TARGET sml_program)
     add_dependencies(${_t} sml_program)
   endif()

@@ -26,6 +26,7 @@ Run add_evaluate_command(CLI::App& app);
 Run add_demo_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_render_command(CLI::App& app);
+Run add_segment_command(CLI::App& app);
 
 /// Global switches shared by every subcommand.
 struct Global_options

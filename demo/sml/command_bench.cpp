@@ -10,6 +10,8 @@
 // alpha_expansion_graphcut (Boost adjacency-list and MaxFlow backends) from the
 // same start. The parent prints medians, the ratios the issue names and the
 // scaling exponent (least-squares fit of log t = a + b log N).
+#include "bench_process.h"
+#include "bench_segmentation.h"
 #include "command.h"
 
 #include <sml/evaluation.h>
@@ -25,11 +27,7 @@
 #include <CGAL/boost/graph/Alpha_expansion_MaxFlow_tag.h>
 #include <CGAL/boost/graph/alpha_expansion_graphcut.h>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -40,28 +38,9 @@
 #include <map>
 #include <sstream>
 
-extern char** environ;
-
 namespace sml::cli {
 
 namespace {
-
-double cpu_seconds(const rusage& u)
-{
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-
-/// VmHWM of this process in MiB (the peak resident set so far).
-double peak_rss_mib()
-{
-  std::ifstream in("/proc/self/status");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return u.ru_maxrss / 1024.0;
-}
 
 /// Wall and CPU seconds of one stage, and the process's peak RSS at its end.
 class Stage_timer
@@ -215,45 +194,7 @@ int run_evaluation(const std::filesystem::path& scene_dir, const std::filesystem
   return int(exit_ok);
 }
 
-/// What wait4 reports about a child.
-struct Child_usage
-{
-  int exit_code = -1;
-  double wall = 0, cpu = 0, max_rss_mib = 0;
-};
 
-Child_usage run_child(const std::vector<std::string>& args, const std::filesystem::path& log_file)
-{
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, log_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  Stopwatch wall;
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(rc));
-  int status = 0;
-  rusage u{};
-  if (wait4(pid, &status, 0, &u) != pid) throw std::runtime_error("wait4 failed for " + args[0]);
-  Child_usage c;
-  c.wall = wall.seconds();
-  c.cpu = cpu_seconds(u);
-  c.max_rss_mib = u.ru_maxrss / 1024.0;
-  c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return c;
-}
-
-double median(std::vector<double> v)
-{
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /// Least-squares slope b of log y = a + b log x.
 double scaling_exponent(const std::vector<double>& x, const std::vector<double>& y)
@@ -270,21 +211,7 @@ double scaling_exponent(const std::vector<double>& x, const std::vector<double>&
   return (n * sxy - sx * sy) / (n * sxx - sx * sx);
 }
 
-std::string load_average()
-{
-  std::ifstream in("/proc/loadavg");
-  std::string a, b, c;
-  in >> a >> b >> c;
-  return a + " " + b + " " + c;
-}
 
-std::string read_text(const std::filesystem::path& p)
-{
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Medians of one (size, threads) configuration over its repetitions.
 struct Config_result
@@ -313,6 +240,7 @@ Run add_bench_command(CLI::App& app)
     std::filesystem::path cache = "sml-bench-cache", json, child_scene, child_out, child_json;
     std::size_t solver_faces = 1100000;
     bool verify = false, child_solvers = false, child_evaluate = false;
+    Segmentation_bench_args seg;
   };
   auto a = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("bench", "Benchmark the label pipeline stage by stage on synthesized scenes");
@@ -330,6 +258,17 @@ Run add_bench_command(CLI::App& app)
                   "Compare the solvers with CGAL's on the fine MRF of sizes up to this many faces (0: never)")
     ->capture_default_str();
   cmd->add_flag("--verify", a->verify, "Also run `sml label` per size and check that its labels are the bench's");
+  CLI::Option* faces_option = cmd->get_option("--faces");
+  cmd->add_option("--segmentation-scene", a->seg.scene,
+                  "Also measure the segmentation stage (s/MP) and `sml label --images` on this real scene (its "
+                  "photos in SCENE/images); alone, without --faces, only this");
+  cmd->add_option("--segmentation-images", a->seg.images, "The photos of --segmentation-scene (default SCENE/images)");
+  cmd->add_option("--segmentation-model", a->seg.model, "Model description or installed model name")
+    ->capture_default_str();
+  cmd->add_option("--segmentation-photos", a->seg.photos, "Photos segmented per configuration (the first by name)")
+    ->check(CLI::Range(1, 100000))
+    ->capture_default_str();
+  cmd->add_flag("!--no-segmentation-label", a->seg.label, "Measure the segmentation stage only, not `sml label`");
   // The child side (one configuration in a fresh process); not for users.
   cmd->add_option("--child-scene", a->child_scene)->group("");
   cmd->add_option("--child-out", a->child_out)->group("");
@@ -337,7 +276,7 @@ Run add_bench_command(CLI::App& app)
   cmd->add_flag("--child-solvers", a->child_solvers)->group("");
   cmd->add_flag("--child-evaluate", a->child_evaluate)->group("");
 
-  return [a]() {
+  return [a, faces_option]() {
     if (!a->child_scene.empty() && a->child_evaluate)
       return run_evaluation(a->child_scene, a->child_out, a->child_json);
     if (!a->child_scene.empty()) return run_stages(a->child_scene, a->child_out, a->child_json, a->child_solvers);
@@ -355,6 +294,7 @@ Run add_bench_command(CLI::App& app)
     std::printf("}, %d run(s) each; load average %s\n", a->repeat, load_average().c_str());
     std::fflush(stdout);
 
+    if (!a->seg.scene.empty() && faces_option->count() == 0) a->faces.clear();  // the real scene only
     std::vector<Config_result> results;
     nlohmann::json runs = nlohmann::json::array();
     for (const std::size_t n : a->faces) {
@@ -592,6 +532,12 @@ Run add_bench_command(CLI::App& app)
                       s["energy"].get<double>(), s["cpu"].get<double>() / ours,
                       s["energy"].get<double>() / ours_energy);
       }
+    if (!a->seg.scene.empty()) {
+      a->seg.threads = a->threads;
+      a->seg.repeat = a->repeat;
+      a->seg.cache = cache;
+      all["segmentation"] = run_segmentation_bench(a->seg, exe);
+    }
     std::printf("load average at the end: %s\n", load_average().c_str());
     all["load_average_end"] = load_average();
     all["runs"] = runs;

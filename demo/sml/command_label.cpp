@@ -6,6 +6,7 @@
 #include "report_json.h"
 #include "option_names.h"
 #include "view_overlays.h"
+#include "segmentation_args.h"
 
 #include <sml/atomic_file.h>
 #include <sml/io/obj_export.h>
@@ -60,6 +61,7 @@ Run add_label_command(CLI::App& app)
     std::string robust_multiscale = o.robust.multiscale ? "on" : "off";
     bool overlays = false;
     std::string solver = solver_or_default(o.solver_backend).name;
+    Segmentation_args seg;  // --images and --segmentation-model: scores from the photos, no likelihood file
   };
   auto a = std::make_shared<Args>();
   Labeling_options& o = a->o;
@@ -121,6 +123,17 @@ Run add_label_command(CLI::App& app)
   cmd->add_flag("--cull-back-faces", o.data.visibility.cull_back_faces, "Facets facing away from a camera are not seen by it");
   cmd->add_flag("--overlays", a->overlays,
                 "Write overlays/<stem>.png per view: likelihood argmax | labeled mesh | disagreement");
+  CLI::Option* images =
+    cmd->add_option("--images", a->seg.images,
+                    "Photos folder: each view's scores are made from IMAGES/NAME by --segmentation-model, in memory "
+                    "(no likelihood file is read; see sml segment)")
+      ->excludes("--overlays");
+  CLI::Option* segmentation_model =
+    cmd->add_option("--segmentation-model", a->seg.model,
+                    "Model description (JSON) of the segmentation network, or the name of an installed model "
+                    "(default with --images: espnet_cityscapes, the shipped outdoor model)")
+      ->needs(images);
+  add_segmentation_options(cmd, a->seg, images);
   cmd->add_option("--max-memory", a->max_memory,
                   "Refuse (exit 5) a job whose estimated peak exceeds this (e.g. 8G, 500M; default 80% of RAM)");
 
@@ -129,14 +142,22 @@ Run add_label_command(CLI::App& app)
     make_output_dir(a->out);
     Scene_read_options read_options;
     read_options.sparse_dir = a->cameras;
+    read_options.require_likelihoods = a->seg.images.empty();
     Scene scene = read_scene(a->scene, read_options);
+    std::shared_ptr<const Segmentation_model> segmentation;
+    if (!a->seg.images.empty()) {
+      if (a->seg.model.empty()) a->seg.model = "espnet_cityscapes";  // the shipped outdoor model
+      segmentation = load_segmentation_model(a->seg, scene.classes);
+      for (View& v : scene.views) v.likelihood_path.clear();  // the network's scores, not the files'
+    }
     for (const std::string& spec : a->orientations) apply_orientation_override(spec, scene.classes);
     const double load_seconds = clock.lap();
     {
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
       const unsigned threads =
         global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
-      const std::uint64_t need = estimate_label_peak_bytes(scene, threads);
+      const std::uint64_t need = estimate_label_peak_bytes(scene, threads) +
+                                 (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
       if (limit > 0 && need > limit) {
         std::cerr << "sml: error: " << scene.mesh_path.string() << ": this job needs about " << format_bytes(need)
                   << " (" << scene.mesh.number_of_faces() << " faces, " << scene.views.size() << " views, "
@@ -159,6 +180,11 @@ Run add_label_command(CLI::App& app)
     o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
     o.data.visibility.backend = from_word(a->backend, o.data.visibility.backend);
     if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
+    std::shared_ptr<const Network_likelihood_source> network;
+    if (segmentation) {
+      network = std::make_shared<const Network_likelihood_source>(segmentation, a->seg.images);
+      o.data.likelihoods = network;
+    }
     auto data_progress = std::make_shared<Progress>("data term, views");
     o.data.progress = [data_progress](std::size_t done, std::size_t n) {
       data_progress->update(done, n);
@@ -214,6 +240,21 @@ Run add_label_command(CLI::App& app)
                         {"views", scene.views.size()},
                         {"classes", class_names_json(scene.classes)}};
     report["parameters"] = labeling_options_json(o, r);
+    if (segmentation) {
+      report["inputs"]["images"] = a->seg.images.string();
+      report["parameters"]["segmentation"] = segmentation_json(*segmentation, a->seg);
+      // Inside the data term's seconds, summed over the views (threads overlap).
+      const Network_likelihood_source::Totals t = network->totals();
+      report["segmentation"] = {{"views", t.views},
+                                {"megapixels", t.megapixels},
+                                {"networks_created", segmentation->networks_created()},
+                                {"seconds_summed_over_views",
+                                 {{"read", t.read},
+                                  {"preprocess", t.network.preprocess},
+                                  {"wait", t.network.wait},
+                                  {"forward", t.network.forward},
+                                  {"scores", t.network.scores}}}};
+    }
     report["result"] = labeling_report_json(r);
     report["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
                          {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},

@@ -71,6 +71,7 @@ int main(int argc, char** argv)
   add(&add_demo_command);
   add(&add_bench_command);
   add(&add_render_command);
+  add(&add_segment_command);
   // Global switches are accepted after the subcommand too.
   for (auto& c : commands) c.first->fallthrough();
 
