@@ -285,16 +285,17 @@ Run add_bench_command(CLI::App& app)
     make_output_dir(a->cache);
     const std::filesystem::path cache = std::filesystem::absolute(a->cache);
     nlohmann::json all;
+    if (!a->seg.scene.empty() && faces_option->count() == 0) a->faces.clear();  // the real scene only
     all["command"] = "bench";
     all["parameters"] = {{"faces", a->faces}, {"views", a->views}, {"width", a->width}, {"height", a->height},
                          {"threads", a->threads}, {"repeat", a->repeat}};
     all["load_average_start"] = load_average();
-    std::printf("sml bench: street scenes, %d views of %dx%d, threads {", a->views, a->width, a->height);
-    for (std::size_t i = 0; i < a->threads.size(); ++i) std::printf("%s%d", i ? "," : "", a->threads[i]);
-    std::printf("}, %d run(s) each; load average %s\n", a->repeat, load_average().c_str());
-    std::fflush(stdout);
-
-    if (!a->seg.scene.empty() && faces_option->count() == 0) a->faces.clear();  // the real scene only
+    if (!a->faces.empty()) {
+      std::printf("sml bench: street scenes, %d views of %dx%d, threads {", a->views, a->width, a->height);
+      for (std::size_t i = 0; i < a->threads.size(); ++i) std::printf("%s%d", i ? "," : "", a->threads[i]);
+      std::printf("}, %d run(s) each; load average %s\n", a->repeat, load_average().c_str());
+      std::fflush(stdout);
+    }
     std::vector<Config_result> results;
     nlohmann::json runs = nlohmann::json::array();
     for (const std::size_t n : a->faces) {
