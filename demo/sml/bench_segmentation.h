@@ -6,6 +6,8 @@
 // megapixel (threads, one network per thread or one shared, float16 or
 // float32 scores) and `sml label --images` end to end on a real scene.
 
+#include <sml/segmentation.h>
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -18,7 +20,7 @@ struct Segmentation_bench_args
 {
   std::filesystem::path scene;   ///< classes.txt, sparse/, a mesh and the photos
   std::filesystem::path images;  ///< the photos (empty: SCENE/images)
-  std::string model = "espnet_cityscapes";
+  std::string model = default_segmentation_model;
   std::size_t photos = 10;       ///< photos segmented per configuration (the first ones by name)
   std::vector<int> threads{1, 2};
   int repeat = 1;

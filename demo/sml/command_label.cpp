@@ -50,7 +50,7 @@ Run add_label_command(CLI::App& app)
   // that `sml label` and label_scene() agree without a copied number.
   struct Args
   {
-    std::filesystem::path scene, out, cameras;
+    std::filesystem::path scene, out, cameras, classes;
     Labeling_options o;
     std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
     std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
@@ -69,6 +69,9 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--scene", a->scene, "Scene folder (doc/scene_format.md)")->required();
   cmd->add_option("--out", a->out, "Output folder: labeled.ply, labeled.obj/.mtl, labels.txt, report.json")->required();
   cmd->add_option("--cameras", a->cameras, "COLMAP model folder (text or binary) instead of SCENE/sparse");
+  cmd->add_option("--classes", a->classes,
+                  "Classes file instead of SCENE/classes.txt (with --images and no SCENE/classes.txt: the one beside "
+                  "the segmentation model)");
   // --config FILE.json is the program's (main.cpp): its keys fill these options.
   CLI::Option* config = app.get_config_ptr();
   cmd->add_option("--method", a->method, "mrf (the paper) or argmax (largest summed likelihood)")
@@ -131,7 +134,7 @@ Run add_label_command(CLI::App& app)
   CLI::Option* segmentation_model =
     cmd->add_option("--segmentation-model", a->seg.model,
                     "Model description (JSON) of the segmentation network, or the name of an installed model "
-                    "(default with --images: espnet_cityscapes, the shipped outdoor model)")
+                    "(default with --images: " + std::string(default_segmentation_model) + ", the shipped outdoor model)")
       ->needs(images);
   add_segmentation_options(cmd, a->seg, images);
   cmd->add_option("--max-memory", a->max_memory,
@@ -143,10 +146,11 @@ Run add_label_command(CLI::App& app)
     Scene_read_options read_options;
     read_options.sparse_dir = a->cameras;
     read_options.require_likelihoods = a->seg.images.empty();
+    if (!a->seg.images.empty() && a->seg.model.empty()) a->seg.model = default_segmentation_model;
+    read_options.classes_file = classes_file_of(a->seg, a->scene, a->classes);
     Scene scene = read_scene(a->scene, read_options);
     std::shared_ptr<const Segmentation_model> segmentation;
     if (!a->seg.images.empty()) {
-      if (a->seg.model.empty()) a->seg.model = "espnet_cityscapes";  // the shipped outdoor model
       segmentation = load_segmentation_model(a->seg, scene.classes);
       for (View& v : scene.views) v.likelihood_path.clear();  // the network's scores, not the files'
     }
@@ -235,6 +239,7 @@ Run add_label_command(CLI::App& app)
     nlohmann::json report;
     report["command"] = "label";
     report["inputs"] = {{"scene", a->scene.string()},
+                        {"classes_file", read_options.classes_file.string()},
                         {"mesh", scene.mesh_path.string()},
                         {"faces", scene.mesh.number_of_faces()},
                         {"views", scene.views.size()},

@@ -47,7 +47,7 @@ Run add_segment_command(CLI::App& app)
 {
   struct Args
   {
-    std::filesystem::path scene, out, cameras;
+    std::filesystem::path scene, out, cameras, classes;
     Segmentation_args seg;
   };
   auto a = std::make_shared<Args>();
@@ -57,21 +57,25 @@ Run add_segment_command(CLI::App& app)
     ->required();
   cmd->add_option("--images", a->seg.images,
                   "Photos folder: the photo of a view is IMAGES/NAME (NAME of images.txt; default SCENE/images)");
-  a->seg.model = "espnet_cityscapes";
+  a->seg.model = default_segmentation_model;
   cmd->add_option("--model,--segmentation-model", a->seg.model,
                   "Model description (JSON, doc/manual.md), or the name of an installed model")
     ->capture_default_str();
   cmd->add_option("--out", a->out, "Output folder of the <stem>.npy files (default SCENE/likelihoods)");
   cmd->add_option("--cameras", a->cameras, "COLMAP model folder (text or binary) instead of SCENE/sparse");
+  cmd->add_option("--classes", a->classes,
+                  "Classes file instead of SCENE/classes.txt (default without SCENE/classes.txt: the one beside the "
+                  "model)");
   add_segmentation_options(cmd, a->seg);  // --model has a default here
 
   return [a]() {
     Stopwatch total;
-    const std::vector<Class_info> classes = read_classes(a->scene / "classes.txt");
+    if (a->seg.images.empty()) a->seg.images = a->scene / "images";
+    const std::filesystem::path classes_file = classes_file_of(a->seg, a->scene, a->classes);
+    const std::vector<Class_info> classes = read_classes(classes_file);
     const std::filesystem::path sparse = a->cameras.empty() ? a->scene / "sparse" : a->cameras;
     const std::vector<View> views = read_colmap_model(sparse);
     if (views.empty()) throw Input_error(sparse, "no image: expected at least one calibrated view");
-    if (a->seg.images.empty()) a->seg.images = a->scene / "images";
     const std::shared_ptr<const Segmentation_model> model = load_segmentation_model(a->seg, classes);
     const Network_likelihood_source source(model, a->seg.images);
     const std::filesystem::path out = a->out.empty() ? a->scene / "likelihoods" : a->out;
@@ -114,7 +118,10 @@ Run add_segment_command(CLI::App& app)
 
     nlohmann::json report;
     report["command"] = "segment";
-    report["inputs"] = {{"scene", a->scene.string()}, {"images", a->seg.images.string()}, {"views", views.size()}};
+    report["inputs"] = {{"scene", a->scene.string()},
+                        {"classes_file", classes_file.string()},
+                        {"images", a->seg.images.string()},
+                        {"views", views.size()}};
     report["parameters"] = segmentation_json(*model, a->seg);
     report["parameters"]["networks_created"] = model->networks_created();
     report["views"] = reports;

@@ -35,6 +35,19 @@ void add_segmentation_options(CLI::App* cmd, Segmentation_args& a, CLI::Option* 
     for (CLI::Option* o : added) o->needs(model);
 }
 
+std::filesystem::path classes_file_of(const Segmentation_args& a, const std::filesystem::path& scene,
+                                      const std::filesystem::path& flag)
+{
+  if (!flag.empty()) return flag;
+  const std::filesystem::path own = scene / "classes.txt";
+  std::error_code ec;
+  if (a.images.empty() || a.model.empty() || std::filesystem::exists(own, ec)) return own;
+  const std::filesystem::path beside = find_segmentation_model(a.model.string()).parent_path() / "classes.txt";
+  if (!std::filesystem::is_regular_file(beside, ec)) return own;  // the usual "missing" error
+  log("the scene has no classes.txt: the classes of the segmentation model, " + beside.string());
+  return beside;
+}
+
 std::shared_ptr<const Segmentation_model> load_segmentation_model(const Segmentation_args& a,
                                                                   const std::vector<Class_info>& classes)
 {

@@ -31,6 +31,13 @@ struct Segmentation_args
 /// and --networks on `cmd`; each needs `model` when it is given.
 void add_segmentation_options(CLI::App* cmd, Segmentation_args& a, CLI::Option* model = nullptr);
 
+/// The classes file of a run: `flag` when given; else SCENE/classes.txt, except
+/// when the scores come from a network (`a.images` given) and the scene has
+/// none: then the `classes.txt` beside the model (the classes its default class
+/// map is for), logged as such.
+std::filesystem::path classes_file_of(const Segmentation_args& a, const std::filesystem::path& scene,
+                                      const std::filesystem::path& flag);
+
 /// The model for the scene's `classes` with the options of the flags (the
 /// class map: --class-map, else the default one beside the model); logs which.
 std::shared_ptr<const Segmentation_model> load_segmentation_model(const Segmentation_args& a,

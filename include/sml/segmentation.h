@@ -40,6 +40,12 @@
 
 namespace sml {
 
+/// The model used when none is named: ESPNetv2 (s=2.0) on Cityscapes, shipped
+/// in models/espnetv2_cityscapes (MIT). The first shipped model, ESPNet
+/// ("espnet_cityscapes"), is 1.7 times faster and half as accurate on the
+/// annotated real scene (doc/results.md, "Real scenes").
+inline constexpr const char* default_segmentation_model = "espnetv2_cityscapes";
+
 /// The folders where models are looked for by name, in order: those of the
 /// `SML_MODEL_PATH` environment variable (':'-separated), the installed
 /// models (`<prefix>/share/sml/models`), the source tree's `models/` (for a
@@ -48,7 +54,7 @@ std::vector<std::filesystem::path> segmentation_model_folders();
 
 /// The model description a user names: `name_or_path` when it is a file; a
 /// folder holding `model.json`; else, for a bare name such as
-/// "espnet_cityscapes" (the shipped model), `<folder>/<name>/model.json` in the
+/// "espnetv2_cityscapes" (the default model), `<folder>/<name>/model.json` in the
 /// first of segmentation_model_folders() that has it.
 /// \throws Input_error naming `name_or_path`, the folders looked in and the
 ///         models they hold

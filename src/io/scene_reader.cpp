@@ -49,7 +49,7 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
   scene.root = folder;
 
   // Classes first: they are cheap, and a broken classes.txt should not wait for a 5M-face mesh.
-  scene.classes = read_classes(folder / "classes.txt");
+  scene.classes = read_classes(options.classes_file.empty() ? folder / "classes.txt" : options.classes_file);
 
   const std::filesystem::path sparse = options.sparse_dir.empty() ? folder / "sparse" : options.sparse_dir;
   scene.views = read_colmap_model(sparse);

@@ -100,9 +100,10 @@ TEST_F(Segment_command, label_with_the_network_equals_segment_then_label_and_rea
   EXPECT_EQ(report["parameters"]["segmentation"]["likelihood_dtype"], "float16");
   EXPECT_FALSE(fs::exists(scene / "likelihoods"));
 
-  // 2. sml segment (one thread) writes the files, sml label reads them: the same labels. No --model: the
-  // shipped model by its name, espnet_cityscapes (found in the source tree from the build tree).
-  const Run_result segment = run_sml("--threads 1 segment --scene " + quoted(scene) + " --images " + quoted(images()),
+  // 2. sml segment (one thread) writes the files, sml label reads them: the same labels. The model by its name,
+  // espnet_cityscapes (found in the source tree from the build tree).
+  const Run_result segment = run_sml("--threads 1 segment --scene " + quoted(scene) + " --images " + quoted(images()) +
+                                       " --model espnet_cityscapes",
                                      m_dir.path());
   ASSERT_EQ(segment.exit_code, 0) << segment.output;
   const sml::Scene s = sml::read_scene(scene);
@@ -224,6 +225,44 @@ TEST_F(Segment_command, one_copy_of_the_network_behind_the_lock_gives_the_same_l
     labels.push_back(r.labels);
   }
   EXPECT_EQ(labels[0], labels[1]);
+}
+
+} // namespace
+
+namespace {
+
+TEST_F(Segment_command, a_scene_without_classes_txt_takes_the_classes_beside_the_model_when_scores_come_from_photos)
+{
+  const fs::path scene = scene_without_likelihoods();
+  fs::remove(scene / "classes.txt");
+  const fs::path model_classes = fs::path(SML_SOURCE_DIR) / "models" / sml::default_segmentation_model / "classes.txt";
+  // sml label --images: the model's classes.txt, said in the log and in report.json.
+  const fs::path out = m_dir / "out";
+  Run_result r = run_sml("label --scene " + quoted(scene) + " --images " + quoted(images()) + " --out " + quoted(out),
+                         m_dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("the scene has no classes.txt: the classes of the segmentation model"), std::string::npos)
+    << r.output;
+  const nlohmann::json report = nlohmann::json::parse(read_text(out / "report.json"));
+  EXPECT_EQ(fs::canonical(report["inputs"]["classes_file"].get<std::string>()), fs::canonical(model_classes));
+  EXPECT_EQ(report["inputs"]["classes"].size(), 4u);
+  // No --segmentation-model: the default model, by its name.
+  EXPECT_EQ(report["parameters"]["segmentation"]["model"], sml::default_segmentation_model);
+  EXPECT_EQ(fs::canonical(report["parameters"]["segmentation"]["description"].get<std::string>()),
+            fs::canonical(fs::path(SML_SOURCE_DIR) / "models" / sml::default_segmentation_model / "model.json"));
+  // sml segment too; and --classes names another file.
+  r = run_sml("segment --scene " + quoted(scene) + " --images " + quoted(images()) + " --out " +
+                quoted(m_dir / "scores"),
+              m_dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json summary = nlohmann::json::parse(read_text(m_dir / "scores" / "segmentation.json"));
+  EXPECT_EQ(fs::canonical(summary["inputs"]["classes_file"].get<std::string>()), fs::canonical(model_classes));
+  // Without --images there is no model: classes.txt is missing, exit 3 naming it, nothing written.
+  const fs::path out2 = m_dir / "out2";
+  r = run_sml("label --scene " + quoted(scene) + " --out " + quoted(out2), m_dir.path());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find((scene / "classes.txt").string()), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out2 / "labels.txt"));
 }
 
 } // namespace

@@ -480,7 +480,7 @@ TEST(Segmentation_inputs, a_model_is_found_by_its_name_first_in_SML_MODEL_PATH_t
   EXPECT_EQ(sml::find_segmentation_model("mine"), dir / "b" / "mine" / "model.json");
   expect_input_error([] { sml::find_segmentation_model("espnet_cityscape"); },
                      {"espnet_cityscape", "no such file, and no model of that name in", (dir / "b").string(),
-                      "espnet_cityscapes, mine", "SML_MODEL_PATH"});
+                      "espnet_cityscapes, espnetv2_cityscapes, mine", "SML_MODEL_PATH"});
   ::unsetenv("SML_MODEL_PATH");
   // A path that is not there is a missing file, not a name.
   expect_input_error([&] { sml::find_segmentation_model((dir / "none.json").string()); },

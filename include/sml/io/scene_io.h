@@ -20,6 +20,8 @@ struct Scene_read_options
   bool require_likelihoods = true;
   /// The COLMAP model folder (text or binary); empty: `<folder>/sparse`.
   std::filesystem::path sparse_dir;
+  /// The classes file; empty: `<folder>/classes.txt`.
+  std::filesystem::path classes_file;
 };
 
 /// Loads a scene folder: mesh (mesh.ply | mesh.off | mesh.obj, the first that
