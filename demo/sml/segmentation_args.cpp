@@ -82,18 +82,22 @@ nlohmann::json segmentation_json(const Segmentation_model& model, const Segmenta
           {"networks", model.options().max_networks}};
 }
 
-// Calibrated with /usr/bin/time -v (maximum resident set size) on `sml segment`
-// over fountain-P11's 3072x2048 photos with ESPNet at 1152x768, float16:
-// 542 MB with --threads 1, 945 MB with --threads 2, so about 400 MB per view
-// in flight, of which about 170 MB are the buffers counted below (photo,
-// network input, logits, class masses, scores) and the rest, about 260 bytes
-// per input pixel, the network's own buffers; 300 is used, to err on the side
-// of refusing. Each buffer is counted as if all were alive at once.
+// The network's own buffers come from the model description
+// (memory.bytes_per_input_pixel). ESPNet's 300 was calibrated with
+// /usr/bin/time -v (maximum resident set size) on `sml segment` over
+// fountain-P11's 3072x2048 photos at 1152x768, float16: 542 MB with --threads
+// 1, 945 MB with --threads 2, so about 400 MB per view in flight, of which
+// about 170 MB are the buffers counted below (photo, network input, logits,
+// class masses, scores) and the rest, about 260 bytes per input pixel, the
+// network's; ESPNetv2's 600 from `sml label --images` on 30 such photos with 2
+// threads: 1434 MiB against ESPNet's 983 MiB, about 225 MiB more per network
+// (567 bytes per input pixel). Rounded up, to err on the side of refusing.
+// Each buffer is counted as if all were alive at once.
 std::uint64_t segmentation_peak_bytes(const Segmentation_model& model, const std::vector<View>& views,
                                       unsigned in_flight)
 {
-  constexpr std::uint64_t network_bytes_per_input_pixel = 300;
   const Segmentation_model_description& d = model.description();
+  const std::uint64_t network_bytes_per_input_pixel = std::uint64_t(d.memory_bytes_per_input_pixel);
   const std::uint64_t input = std::uint64_t(d.input_width) * std::uint64_t(d.input_height);
   const std::uint64_t output = d.output_width > 0 && d.output_height > 0
                                  ? std::uint64_t(d.output_width) * std::uint64_t(d.output_height)

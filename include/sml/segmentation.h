@@ -80,6 +80,10 @@ struct Segmentation_model_description
   int output_channels = 0;         ///< "output.channels"
   int output_width = 0, output_height = 0;  ///< "output.width", "output.height" (optional: 0 = not checked)
   bool logits = true;              ///< "output.scores": "logits" (softmax applied) or "probabilities"
+  /// "memory.bytes_per_input_pixel" (optional, default 300): what one copy of
+  /// the network allocates for its forward pass, per pixel of its input, as
+  /// measured (peak RSS); the memory bound of `sml label` counts it.
+  int memory_bytes_per_input_pixel = 300;
   std::vector<std::string> classes;  ///< "classes": one name per output channel, in channel order
 };
 

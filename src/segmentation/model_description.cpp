@@ -155,6 +155,8 @@ Segmentation_model_description read_segmentation_model_description(const std::fi
   if (scores != "logits" && scores != "probabilities")
     f.error("output.scores", quoted(scores) + ", expected 'logits' or 'probabilities'");
   d.logits = scores == "logits";
+  d.memory_bytes_per_input_pixel = f.positive_int("memory.bytes_per_input_pixel", false);
+  if (d.memory_bytes_per_input_pixel == 0) d.memory_bytes_per_input_pixel = 300;  // ESPNet's, measured
 
   const json& classes = f.need("classes");
   if (!classes.is_array()) f.error("classes", "expected an array of class names, found " + classes.dump());
