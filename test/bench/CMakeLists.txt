@@ -22,12 +22,12 @@ if(TARGET sml_program)
             --threads-list 1,2 --verify --cache ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-cache
             --json ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-smoke.json)
   set_tests_properties(sml_bench_smoke PROPERTIES LABELS bench TIMEOUT 600)
-  # The segmentation bench on the real regression scene: one photo per configuration
+  # The segmentation bench on the real regression scene (the faster ESPNet): one photo per configuration
   # (two threads: a network per thread, one shared, float32 scores), then one
   # `sml label --images` run (the bench fails when a run fails).
   add_test(NAME sml_bench_segmentation_smoke
     COMMAND sml_program --quiet bench --segmentation-scene ${PROJECT_SOURCE_DIR}/test/data/real_fountain
-            --segmentation-photos 1 --threads-list 2 --cache ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-cache
+            --segmentation-model espnet_cityscapes --segmentation-photos 1 --threads-list 2 --cache ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-cache
             --json ${CMAKE_CURRENT_BINARY_DIR}/sml-bench-segmentation-smoke.json)
   set_tests_properties(sml_bench_segmentation_smoke PROPERTIES LABELS "bench;segmentation" TIMEOUT 600)
 endif()
