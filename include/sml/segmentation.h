@@ -47,9 +47,10 @@ namespace sml {
 inline constexpr const char* default_segmentation_model = "espnetv2_cityscapes";
 
 /// The folders where models are looked for by name, in order: those of the
-/// `SML_MODEL_PATH` environment variable (':'-separated), the installed
-/// models (`<prefix>/share/sml/models`), the source tree's `models/` (for a
-/// program run from its build tree).
+/// `SML_MODEL_PATH` environment variable (':'-separated), `../share/sml/models`
+/// beside the running program (an installed tree, even moved), the installed
+/// models of the configured prefix (`<prefix>/share/sml/models`), the source
+/// tree's `models/` (for a program run from its build tree).
 std::vector<std::filesystem::path> segmentation_model_folders();
 
 /// The model description a user names: `name_or_path` when it is a file; a

@@ -33,8 +33,16 @@ std::vector<std::filesystem::path> segmentation_model_folders()
       begin = end + 1;
     }
   }
+  // Beside the running program as `cmake --install --prefix P` lays it out
+  // (P/bin/sml, P/share/sml/models), wherever P was moved to; then the prefix
+  // configured at build time.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  const std::filesystem::path beside =
+    ec ? std::filesystem::path() : exe.parent_path().parent_path() / "share" / "sml" / "models";
+  if (!beside.empty()) folders.push_back(beside);
 #ifdef SML_MODELS_INSTALL_DIR
-  folders.emplace_back(SML_MODELS_INSTALL_DIR);
+  if (std::filesystem::path(SML_MODELS_INSTALL_DIR) != beside) folders.emplace_back(SML_MODELS_INSTALL_DIR);
 #endif
 #ifdef SML_MODELS_SOURCE_DIR
   folders.emplace_back(SML_MODELS_SOURCE_DIR);
