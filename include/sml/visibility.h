@@ -77,8 +77,11 @@ public:
   /// scale it with Camera::scaled_to for a lower-resolution likelihood image).
   /// Pixel (c, r) is sampled at its centre (c + 0.5, r + 0.5); a centre on an
   /// edge shared by two faces belongs to exactly one (top-left rule); equally
-  /// near faces resolve to the lower index. Geometry closer than 1e-6 times
-  /// the mesh's bounding-box diagonal is clipped. The rasterizer projects
+  /// near faces resolve to the lower index. Each view clips geometry closer
+  /// than its near plane, 2^-20 (about 1e-6) times the depth of the nearest
+  /// vertex in front of the camera that a face uses (see near_plane_of_view):
+  /// vertices no face uses and geometry far from the view do not change what
+  /// a view sees. The rasterizer projects
   /// vertices with lens distortion and joins them with straight edges (an
   /// approximation under distortion); the ray caster is exact. The result does
   /// not depend on the number of threads. Thread-safe.
@@ -90,6 +93,16 @@ public:
   Face_id_buffer render(const Camera& camera, const Pose& pose,
                         const Visibility_options& options = Visibility_options()) const;
 
+  /// The camera-space depth below which `render` clips geometry for a view of
+  /// pose `pose`: max(2^-20 z_min, 2^-40 |t|, FLT_MIN), where z_min is the
+  /// smallest positive depth of a vertex used by a face (a face's depths are
+  /// convex combinations of its vertices', so nothing in front of the camera is
+  /// nearer than z_min but the parts of faces that reach behind it); the
+  /// second term keeps it above the rounding of camera coordinates (about
+  /// 1e-16 |t|), the third keeps 1/z finite in float. 0 when no used vertex is
+  /// in front of the camera (the view sees nothing).
+  double near_plane_of_view(const Pose& pose) const;
+
 private:
   explicit Visibility_context(std::unique_ptr<const Triangle_arrays> triangles);
   struct Aabb_tree_holder;
@@ -97,7 +110,7 @@ private:
 
   std::unique_ptr<const Triangle_arrays> m_own_triangles; ///< when made from a mesh
   const Triangle_arrays* m_triangles;
-  double m_near_plane; ///< camera-space z below which geometry is clipped
+  std::vector<std::uint32_t> m_used_vertices; ///< vertices of at least one face, ascending
   mutable std::unique_ptr<Aabb_tree_holder> m_tree;
   mutable std::once_flag m_tree_once;
 };

@@ -212,7 +212,9 @@ private:
       }
       const Eigen::Vector3d& c = cur[i].c;
       Eigen::Vector2d px;
-      if (!(c.z() > 0.0) || !m_camera.project(c, px)) return 0; // cannot happen after the near clip
+      // Only a face passing within rounding of the camera centre can get here
+      // (its near-plane point rounded to z <= 0): it is edge-on, nothing to draw.
+      if (!(c.z() > 0.0) || !m_camera.project(c, px)) return 0;
       out[i] = Screen_point{to_fixed(px.x()), to_fixed(px.y()), 1.0 / c.z()};
     }
     return n;

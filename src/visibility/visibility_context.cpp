@@ -3,7 +3,12 @@
 
 #include "visibility/backends.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -16,18 +21,17 @@ struct Visibility_context::Aabb_tree_holder
 
 namespace {
 
-// Near plane: a tiny fraction of the scene's size. Nothing real is that close
-// to a camera, and 1/z keeps its precision in double.
-double near_plane_for(const Triangle_arrays& tris)
+// The vertices that at least one face uses, ascending: the others (unused
+// vertices of the file, however far) play no part in any view.
+std::vector<std::uint32_t> used_vertices_of(const Triangle_arrays& tris)
 {
-  if (tris.points.empty()) return 1e-9;
-  Eigen::Vector3d lo = tris.points.front(), hi = lo;
-  for (const Eigen::Vector3d& p : tris.points) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  const double diagonal = (hi - lo).norm();
-  return diagonal > 0.0 ? 1e-6 * diagonal : 1e-9;
+  std::vector<std::uint8_t> used(tris.points.size(), 0);
+  for (const auto& t : tris.triangles)
+    for (const std::uint32_t v : t) used[v] = 1;
+  std::vector<std::uint32_t> out;
+  for (std::size_t v = 0; v < used.size(); ++v)
+    if (used[v]) out.push_back(std::uint32_t(v));
+  return out;
 }
 
 void check_camera(const Camera& camera)
@@ -44,10 +48,11 @@ void check_camera(const Camera& camera)
 } // namespace
 
 Visibility_context::Visibility_context(const Triangle_arrays& triangles)
-  : m_triangles(&triangles), m_near_plane(near_plane_for(triangles))
+  : m_triangles(&triangles)
 {
   if (triangles.num_faces() > std::size_t(INT32_MAX))
     throw std::invalid_argument("Visibility_context: more faces than 32-bit face IDs can hold");
+  m_used_vertices = used_vertices_of(triangles);
 }
 
 Visibility_context::Visibility_context(Triangle_arrays&& triangles)
@@ -75,13 +80,37 @@ const Visibility_context::Aabb_tree_holder& Visibility_context::aabb_tree() cons
   return *m_tree;
 }
 
+double Visibility_context::near_plane_of_view(const Pose& pose) const
+{
+  // Depth alone: the third row of R. The minimum is exact whatever the split
+  // into ranges, so the near plane does not depend on the number of threads.
+  const Eigen::RowVector3d axis = pose.R.row(2);
+  const double tz = pose.t.z();
+  const std::vector<Eigen::Vector3d>& points = m_triangles->points;
+  const double z_min = tbb::parallel_reduce(
+    tbb::blocked_range<std::size_t>(0, m_used_vertices.size(), 1 << 14), std::numeric_limits<double>::infinity(),
+    [&](const tbb::blocked_range<std::size_t>& r, double z) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const double d = axis.dot(points[m_used_vertices[i]]) + tz;
+        if (d > 0.0 && d < z) z = d;
+      }
+      return z;
+    },
+    [](double a, double b) { return std::min(a, b); });
+  if (!(z_min < std::numeric_limits<double>::infinity())) return 0.0;
+  return std::max({std::ldexp(z_min, -20), std::ldexp(pose.t.norm(), -40),
+                   double(std::numeric_limits<float>::min())});
+}
+
 Face_id_buffer Visibility_context::render(const Camera& camera, const Pose& pose,
                                           const Visibility_options& options) const
 {
   check_camera(camera);
   Face_id_buffer buffer = internal::make_background_buffer(camera);
   if (buffer.face.empty() || m_triangles->num_faces() == 0) return buffer;
-  const internal::View_frustum frustum = internal::make_view_frustum(camera, m_near_plane);
+  const double near_z = near_plane_of_view(pose);
+  if (!(near_z > 0.0)) return buffer; // every vertex is behind the camera: so is every face
+  const internal::View_frustum frustum = internal::make_view_frustum(camera, near_z);
   std::vector<std::uint8_t> culled;
   if (options.backend == Visibility_backend::ray_cast)
     internal::ray_cast(aabb_tree().tree, *m_triangles, camera, pose, options, buffer);
