@@ -88,7 +88,35 @@ if(SML_BUILD_DEMO)
   add_subdirectory(demo)
 endif()
 
+# The Python module `import sml` (python/, doc/python.md): ON when pybind11,
+# Python 3's development files and NumPy are found. On Debian the system
+# interpreter (which has python3-numpy) is preferred over another python3 on PATH.
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module NumPy QUIET)
+if(Python3_FOUND AND Python3_NumPy_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND)
+  option(SML_PYTHON "Build the Python module sml (pybind11)" ON)
+else()
+  option(SML_PYTHON "Build the Python module sml (pybind11)" OFF)
+  if(SML_PYTHON)
+    message(FATAL_ERROR "SML_PYTHON is ON but pybind11, Python 3 development files or NumPy are missing "
+                        "(Debian: pybind11-dev python3-dev python3-numpy; cmake/install_dependencies.sh)")
+  endif()
+  message(STATUS "Python module off: pybind11, Python 3 development files or NumPy not found "
+                 "(Debian: pybind11-dev python3-dev python3-numpy)")
+endif()
+if(SML_PYTHON)
+  add_subdirectory(python)
+endif()
+
 if(SML_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
+  if(SML_PYTHON)
+    add_subdirectory(test/python)
+  endif()
 endif()

@@ -1,0 +1,716 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The Python module `sml` (its compiled part `sml._sml`): numpy in, numpy out,
+// the library's one pipeline (label_views -> internal::run_labeling) behind it.
+#include "convert.h"
+#include "option_names.h"  // the program's words of the options
+#include "report_json.h"   // report.json's pieces, shared with the sml program
+
+#include <sml/atomic_file.h>
+#include <sml/data_term.h>
+#include <sml/error.h>
+#include <sml/evaluation.h>
+#include <sml/io/obj_export.h>
+#include <sml/io/scene_io.h>
+#include <sml/label_faces.h>
+#include <sml/mrf/alpha_expansion.h>
+#include <sml/mrf/mesh_potts_graph.h>
+#include <sml/mrf/potts_solver.h>
+#include <sml/priors/prior_registry.h>
+#include <sml/synth/synthesize.h>
+#include <sml/visibility.h>
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <chrono>
+#include <optional>
+
+namespace py = pybind11;
+using namespace sml;
+using namespace sml::python;
+
+namespace {
+
+/// A vector moved into a NumPy array (no copy): the array owns it.
+template <typename T>
+py::array_t<T> to_numpy(std::vector<T>&& values, std::vector<py::ssize_t> shape)
+{
+  auto* owned = new std::vector<T>(std::move(values));
+  py::capsule owner(owned, [](void* p) { delete static_cast<std::vector<T>*>(p); });
+  return py::array_t<T>(shape, owned->data(), owner);
+}
+
+/// What sml.label returns.
+struct Result
+{
+  py::array labels, posteriors;
+  double energy = 0;
+  py::dict report;
+};
+
+/// A scene held by Python: its mesh stays where read_scene put it.
+struct Py_scene
+{
+  std::shared_ptr<Scene> scene;
+};
+
+double seconds_since(std::chrono::steady_clock::time_point t)
+{
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+/// The result and its report (the layout of report.json's parameters and result).
+Result make_result(Scene_labeling&& labeling, const Labeling_options& o, std::size_t num_classes,
+                   nlohmann::json* report_out = nullptr)
+{
+  Result r;
+  const std::size_t F = labeling.labels.size();
+  nlohmann::json report;
+  report["parameters"] = cli::labeling_options_json(o, labeling.report);
+  report["result"] = cli::labeling_report_json(labeling.report);
+  const Labeling_report& lr = labeling.report;
+  report["seconds"] = {{"data_term", lr.data_seconds}, {"graph", lr.graph_seconds}, {"coarse", lr.coarse_seconds},
+                       {"prior", lr.prior_seconds},    {"histograms", lr.histogram_seconds},
+                       {"fine", lr.fine_seconds}};
+  r.energy = lr.total_energy;
+  r.report = json_to_python(report.dump()).cast<py::dict>();
+  if (report_out) *report_out = std::move(report);
+  r.labels = to_numpy(std::move(labeling.labels), {py::ssize_t(F)});
+  if (labeling.posteriors.size() == F * num_classes)
+    r.posteriors = to_numpy(std::move(labeling.posteriors), {py::ssize_t(F), py::ssize_t(num_classes)});
+  else
+    r.posteriors = py::array_t<float>(std::vector<py::ssize_t>{0, py::ssize_t(num_classes)});
+  return r;
+}
+
+std::vector<int> ground_truth_from_python(py::object gt, std::size_t num_faces, int num_classes)
+{
+  if (gt.is_none()) return {};
+  const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(gt);
+  if (!a || a.ndim() != 1 || std::size_t(a.shape(0)) != num_faces)
+    throw Input_error("ground_truth", "expected one label per face, shape (" + std::to_string(num_faces) + ",)");
+  std::vector<int> out(num_faces);
+  for (std::size_t i = 0; i < num_faces; ++i) {
+    const long long v = a.data()[i];
+    if (v < -1 || v >= num_classes)
+      throw Input_error("ground_truth", "face " + std::to_string(i) + ": label " + std::to_string(v) +
+                                          ", expected -1 (void) or a class index < " + std::to_string(num_classes));
+    out[i] = int(v);
+  }
+  return out;
+}
+
+/// The views without a likelihood source: each needs its file (a View from read_scene).
+void check_views_have_scores(const std::vector<View>& views, const std::shared_ptr<const Likelihood_source>& source)
+{
+  if (source) return;
+  for (const View& v : views)
+    if (!v.likelihood_path.empty()) return;
+  throw Input_error("likelihoods", "none given and no view has a likelihood file: pass likelihoods=[arrays] or "
+                                   "a callable f(view_index)");
+}
+
+/// The outputs of `sml label` (labeled.ply, labeled.obj/.mtl, labels.txt, report.json), all or none.
+void write_label_outputs(const std::filesystem::path& out, const Scene& scene, const std::vector<Class_info>& classes,
+                         const std::vector<int>& labels, const std::vector<float>& posteriors, nlohmann::json report,
+                         const std::filesystem::path& classes_file)
+{
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec || !std::filesystem::is_directory(out))
+    throw Output_error(out.string() + ": cannot create the output folder" + (ec ? " (" + ec.message() + ")" : ""));
+  Staged_output_folder staged(out);
+  write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, labels, classes, posteriors);
+  write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, labels, classes);
+  write_face_labels(staged.path("labels.txt"), labels);
+  nlohmann::json j;
+  j["command"] = "label";
+  j["interface"] = "python";
+  j["inputs"] = {{"scene", scene.root.string()},
+                 {"classes_file", classes_file.string()},
+                 {"mesh", scene.mesh_path.string()},
+                 {"faces", scene.mesh.number_of_faces()},
+                 {"views", scene.views.size()},
+                 {"classes", cli::class_names_json(classes)}};
+  j["parameters"] = report["parameters"];
+  j["result"] = report["result"];
+  j["seconds"] = report["seconds"];
+  j["outputs"] = {{"labeled_ply", (out / "labeled.ply").string()},
+                  {"labeled_obj", (out / "labeled.obj").string()},
+                  {"labeled_mtl", (out / "labeled.mtl").string()},
+                  {"labels", (out / "labels.txt").string()}};
+  write_file_atomically(staged.path("report.json"), j.dump(2) + "\n");
+  staged.commit();
+}
+
+Result label_arrays(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
+                    py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
+{
+  const Mesh mesh = mesh_from_arrays(vertices, faces);
+  const std::vector<View> views = views_from_python(views_obj);
+  std::vector<Class_info> classes = classes_from_python(classes_obj);
+  auto cancel = std::make_shared<Cancel_flag>();
+  Labeling_options o;
+  int threads = 0;
+  apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+  o.data.likelihoods = likelihood_source_from_python(likelihoods, views.size(), int(classes.size()), cancel);
+  check_views_have_scores(views, o.data.likelihoods);
+  const std::vector<int> gt = ground_truth_from_python(ground_truth, mesh.number_of_faces(), int(classes.size()));
+  if (o.histograms_from == Histogram_source::ground_truth && gt.empty())
+    throw Input_error("ground_truth", "histograms_from='gt' needs the ground-truth face labels");
+  Scene_labeling labeling;
+  run_without_gil([&] { labeling = label_views(mesh, views, classes, o, gt); }, threads, *cancel);
+  return make_result(std::move(labeling), o, classes.size());
+}
+
+Scene_read_options read_options_of(py::object cameras, py::object classes_file, bool require_likelihoods,
+                                   bool read_ground_truth)
+{
+  Scene_read_options r;
+  if (!cameras.is_none()) r.sparse_dir = cameras.cast<std::filesystem::path>();
+  if (!classes_file.is_none()) r.classes_file = classes_file.cast<std::filesystem::path>();
+  r.require_likelihoods = require_likelihoods;
+  r.read_ground_truth = read_ground_truth;
+  return r;
+}
+
+Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py::object classes_file,
+                       bool require_likelihoods, bool read_ground_truth)
+{
+  const Scene_read_options r = read_options_of(cameras, classes_file, require_likelihoods, read_ground_truth);
+  Py_scene s;
+  {
+    py::gil_scoped_release release;
+    s.scene = std::make_shared<Scene>(read_scene(path, r));
+  }
+  return s;
+}
+
+Result label_scene_py(py::object scene_or_path, py::object out, py::object likelihoods, py::object cameras,
+                      py::object classes_file, py::kwargs kwargs)
+{
+  const auto start = std::chrono::steady_clock::now();
+  std::shared_ptr<const Scene> scene;
+  std::filesystem::path used_classes_file;
+  if (py::isinstance<Py_scene>(scene_or_path)) {
+    scene = scene_or_path.cast<Py_scene&>().scene;
+    used_classes_file = scene->root / "classes.txt";
+  } else {
+    const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none(), true);
+    const auto path = scene_or_path.cast<std::filesystem::path>();
+    used_classes_file = r.classes_file.empty() ? path / "classes.txt" : r.classes_file;
+    py::gil_scoped_release release;
+    scene = std::make_shared<const Scene>(read_scene(path, r));
+  }
+  const double load_seconds = seconds_since(start);
+  std::vector<Class_info> classes = scene->classes;
+  auto cancel = std::make_shared<Cancel_flag>();
+  Labeling_options o;
+  int threads = 0;
+  apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+  o.data.likelihoods =
+    likelihood_source_from_python(likelihoods, scene->views.size(), int(classes.size()), cancel);
+  check_views_have_scores(scene->views, o.data.likelihoods);
+  if (o.histograms_from == Histogram_source::ground_truth && scene->gt_faces.empty())
+    throw Input_error(scene->root / "gt_faces.txt", "histograms_from='gt' needs this file");
+  const std::optional<std::filesystem::path> out_dir =
+    out.is_none() ? std::nullopt : std::optional<std::filesystem::path>(out.cast<std::filesystem::path>());
+  Scene_labeling labeling;
+  nlohmann::json report;
+  double write_seconds = 0;
+  std::vector<int> labels_copy;
+  run_without_gil(
+    [&] {
+      labeling = label_views(scene->mesh, scene->views, classes, o, scene->gt_faces);
+      if (out_dir) {
+        const auto t = std::chrono::steady_clock::now();
+        nlohmann::json partial;
+        partial["parameters"] = cli::labeling_options_json(o, labeling.report);
+        partial["result"] = cli::labeling_report_json(labeling.report);
+        const Labeling_report& r = labeling.report;
+        partial["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
+                              {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
+                              {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
+                              {"fine", r.fine_seconds}};
+        cancel->check();
+        write_label_outputs(*out_dir, *scene, classes, labeling.labels, labeling.posteriors, partial,
+                            used_classes_file);
+        write_seconds = seconds_since(t);
+      }
+    },
+    threads, *cancel);
+  Result r = make_result(std::move(labeling), o, classes.size());
+  r.report["seconds"]["load"] = load_seconds;
+  if (out_dir) r.report["seconds"]["write"] = write_seconds;
+  r.report["seconds"]["total"] = seconds_since(start);
+  return r;
+}
+
+py::tuple data_costs_py(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
+                        py::object likelihoods, py::kwargs kwargs)
+{
+  const Mesh mesh = mesh_from_arrays(vertices, faces);
+  const std::vector<View> views = views_from_python(views_obj);
+  std::vector<Class_info> classes = classes_from_python(classes_obj);
+  auto cancel = std::make_shared<Cancel_flag>();
+  Labeling_options o;
+  int threads = 0;
+  apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+  o.data.likelihoods = likelihood_source_from_python(likelihoods, views.size(), int(classes.size()), cancel);
+  check_views_have_scores(views, o.data.likelihoods);
+  std::vector<float> costs, posteriors;
+  std::vector<float> seen;
+  run_without_gil(
+    [&] {
+      const Triangle_arrays triangles = make_triangle_arrays(mesh);
+      const Class_evidence evidence = class_evidence_of_triangles(triangles, views, classes, o.data);
+      posteriors = class_posteriors(evidence);
+      costs = data_costs_from_posteriors(posteriors, o.data_epsilon);
+      seen = evidence.seen_area;
+    },
+    threads, *cancel);
+  const py::ssize_t F = py::ssize_t(mesh.number_of_faces()), C = py::ssize_t(classes.size());
+  return py::make_tuple(to_numpy(std::move(costs), {F, C}), to_numpy(std::move(posteriors), {F, C}),
+                        to_numpy(std::move(seen), {F}));
+}
+
+py::tuple solve_potts_py(py::object unary_obj, py::object edges_obj, py::object weights_obj, py::object labels_obj,
+                         int max_sweeps, double tolerance, const std::string& solver, int threads)
+{
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  using Indices = py::array_t<long long, py::array::c_style | py::array::forcecast>;
+  const auto unary = Doubles::ensure(unary_obj);
+  if (!unary || unary.ndim() != 2 || unary.shape(1) < 1)
+    throw Input_error("unary", "expected a (N, L) array of costs");
+  const auto edges = Indices::ensure(edges_obj);
+  if (!edges || edges.ndim() != 2 || edges.shape(1) != 2) throw Input_error("edges", "expected an (E, 2) array of node indices");
+  const auto weights = Doubles::ensure(weights_obj);
+  if (!weights || weights.ndim() != 1 || weights.shape(0) != edges.shape(0))
+    throw Input_error("weights", "expected one weight per edge, shape (" + std::to_string(edges.shape(0)) + ",)");
+  Potts_problem problem;
+  problem.num_nodes = std::size_t(unary.shape(0));
+  problem.num_labels = int(unary.shape(1));
+  problem.unary.assign(unary.data(), unary.data() + unary.size());
+  for (std::size_t i = 0; i < problem.unary.size(); ++i)
+    if (!std::isfinite(problem.unary[i]))
+      throw Input_error("unary", "node " + std::to_string(i / problem.num_labels) + " label " +
+                                   std::to_string(i % problem.num_labels) + ": cost is not finite");
+  problem.edges.resize(std::size_t(edges.shape(0)));
+  for (std::size_t e = 0; e < problem.edges.size(); ++e)
+    for (int k = 0; k < 2; ++k) {
+      const long long v = edges.data()[2 * e + k];
+      if (v < 0 || std::size_t(v) >= problem.num_nodes)
+        throw Input_error("edges", "row " + std::to_string(e) + ": node " + std::to_string(v) +
+                                     " out of range, there are " + std::to_string(problem.num_nodes) + " nodes");
+      problem.edges[e][k] = std::uint32_t(v);
+    }
+  problem.weights.assign(weights.data(), weights.data() + weights.size());
+  for (std::size_t e = 0; e < problem.weights.size(); ++e)
+    if (!(problem.weights[e] >= 0) || !std::isfinite(problem.weights[e]))
+      throw Input_error("weights", "row " + std::to_string(e) + ": weight " + std::to_string(problem.weights[e]) +
+                                     ", expected a finite value >= 0");
+  std::vector<int> labels;
+  if (!labels_obj.is_none()) {
+    const auto l = Indices::ensure(labels_obj);
+    if (!l || l.ndim() != 1 || std::size_t(l.shape(0)) != problem.num_nodes)
+      throw Input_error("labels", "expected one start label per node");
+    for (py::ssize_t i = 0; i < l.shape(0); ++i) {
+      if (l.data()[i] < 0 || l.data()[i] >= problem.num_labels)
+        throw Input_error("labels", "node " + std::to_string(i) + ": label out of range");
+      labels.push_back(int(l.data()[i]));
+    }
+  }
+  Potts_solver backend;
+  if (solver == potts_solver(Sml_alpha_expansion_tag()).name) backend = potts_solver(Sml_alpha_expansion_tag());
+  else if (solver == potts_solver(Cgal_alpha_expansion_tag()).name) backend = potts_solver(Cgal_alpha_expansion_tag());
+  else throw Input_error("solver", "'" + solver + "', expected sml or cgal");
+  Alpha_expansion_options options;
+  options.max_sweeps = max_sweeps;
+  options.relative_tolerance = tolerance;
+  auto cancel = std::make_shared<Cancel_flag>();
+  options.sweep_done = [cancel](int, int, double) { cancel->check(); };
+  Alpha_expansion_result result;
+  run_without_gil([&] { result = backend.solve(problem, labels, options, Solve_stage::fine); }, threads, *cancel);
+  py::dict info;
+  info["initial_energy"] = result.initial_energy;
+  info["sweeps"] = result.sweeps;
+  info["expansions"] = result.expansions;
+  info["sweep_energies"] = result.sweep_energies;
+  info["seconds"] = result.seconds;
+  const py::ssize_t N = py::ssize_t(labels.size());
+  return py::make_tuple(to_numpy(std::move(labels), {N}), result.energy, info);
+}
+
+const char* orientation_word(const std::optional<Class_orientation>& o)
+{
+  if (!o) return nullptr;
+  switch (*o) {
+  case Class_orientation::up: return "up";
+  case Class_orientation::down: return "down";
+  case Class_orientation::horizontal: return "horizontal";
+  case Class_orientation::none: return "none";
+  }
+  return nullptr;
+}
+
+} // namespace
+
+PYBIND11_MODULE(_sml, m)
+{
+  m.doc() = "sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018); numpy in, numpy out, the library's "
+            "one pipeline behind it. See doc/python.md.";
+
+  static py::exception<Input_error> input_error(m, "InputError", PyExc_ValueError);
+  input_error.doc() = "Bad input: names the file, array or field, and what was expected (sml::Input_error).";
+  static py::exception<Output_error> output_error(m, "OutputError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Input_error& e) {
+      PyErr_SetString(input_error.ptr(), e.what());
+    } catch (const Output_error& e) {
+      PyErr_SetString(output_error.ptr(), e.what());
+    } catch (const Interrupted&) {
+      PyErr_SetNone(PyExc_KeyboardInterrupt);
+    }
+  });
+
+  py::class_<Camera>(m, "Camera", "Intrinsics of a view in COLMAP's conventions (model, image size, parameters).")
+    .def(py::init([](const std::string& model, int width, int height, std::vector<double> params, int id) {
+           Camera c;
+           if (!parse_camera_model(model, c.model))
+             throw Input_error("model", "'" + model + "', expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV");
+           if (int(params.size()) != camera_model_num_params(c.model))
+             throw Input_error("params", std::to_string(params.size()) + " values, camera model " + model + " has " +
+                                           std::to_string(camera_model_num_params(c.model)));
+           if (width <= 0 || height <= 0) throw Input_error("width, height", "expected positive sizes");
+           c.width = width, c.height = height, c.params = std::move(params), c.id = id;
+           return c;
+         }),
+         py::arg("model"), py::arg("width"), py::arg("height"), py::arg("params"), py::arg("id") = 0,
+         "Camera(model, width, height, params, id=0): model is COLMAP's name (PINHOLE, OPENCV, ...).")
+    .def_property("model", [](const Camera& c) { return std::string(camera_model_name(c.model)); },
+                  [](Camera& c, const std::string& name) {
+                    if (!parse_camera_model(name, c.model)) throw Input_error("model", "unknown camera model " + name);
+                  }, "COLMAP model name")
+    .def_readwrite("id", &Camera::id)
+    .def_readwrite("width", &Camera::width)
+    .def_readwrite("height", &Camera::height)
+    .def_readwrite("params", &Camera::params, "COLMAP's parameter order for the model")
+    .def("scaled_to", &Camera::scaled_to, py::arg("width"), py::arg("height"),
+         "The same camera for an image of another size (intrinsics scaled).")
+    .def("__repr__", [](const Camera& c) {
+      return "sml.Camera('" + std::string(camera_model_name(c.model)) + "', " + std::to_string(c.width) + ", " +
+             std::to_string(c.height) + ")";
+    });
+
+  py::class_<Pose>(m, "Pose", "World-to-camera transform: x_cam = R @ X + t (COLMAP's).")
+    .def(py::init([](const Eigen::Matrix3d& R, const Eigen::Vector3d& t) { return Pose{R, t}; }), py::arg("R"),
+         py::arg("t"))
+    .def_static("from_colmap",
+                [](const std::array<double, 4>& q, const Eigen::Vector3d& t) {
+                  return pose_from_colmap(q[0], q[1], q[2], q[3], t);
+                },
+                py::arg("qvec"), py::arg("tvec"), "From COLMAP's (qw, qx, qy, qz) quaternion and translation.")
+    .def_readwrite("R", &Pose::R)
+    .def_readwrite("t", &Pose::t)
+    .def_property_readonly("center", &Pose::center, "The camera centre in world coordinates.");
+
+  py::class_<View>(m, "View", "A calibrated view: camera, pose, and where its scores and ground truth are.")
+    .def(py::init([](const Camera& camera, const Pose& pose, const std::string& name) {
+           View v;
+           v.camera = camera, v.pose = pose, v.name = name;
+           v.stem = std::filesystem::path(name).replace_extension().string();
+           return v;
+         }),
+         py::arg("camera"), py::arg("pose"), py::arg("name") = "")
+    .def_readwrite("image_id", &View::image_id)
+    .def_readwrite("name", &View::name)
+    .def_readwrite("stem", &View::stem)
+    .def_readwrite("camera", &View::camera)
+    .def_readwrite("pose", &View::pose)
+    .def_property("likelihood_path", [](const View& v) { return v.likelihood_path.string(); },
+                  [](View& v, const std::string& p) { v.likelihood_path = p; },
+                  "The view's likelihood file (its likelihood source when no likelihoods are passed); '' if none")
+    .def_property("gt_path", [](const View& v) { return v.gt_path.string(); },
+                  [](View& v, const std::string& p) { v.gt_path = p; })
+    .def("__repr__", [](const View& v) { return "sml.View('" + v.name + "')"; });
+
+  py::class_<Class_info>(m, "ClassInfo", "A semantic class: index, name, colour, optional orientation.")
+    .def(py::init([](const std::string& name, std::array<std::uint8_t, 3> rgb, py::object orientation) {
+           py::list one;
+           py::dict d;
+           d["name"] = name;
+           d["rgb"] = rgb;
+           d["orientation"] = orientation;
+           one.append(d);
+           return classes_from_python(one).front();
+         }),
+         py::arg("name"), py::arg("rgb") = std::array<std::uint8_t, 3>{{0, 0, 0}}, py::arg("orientation") = py::none())
+    .def_readwrite("index", &Class_info::index)
+    .def_readwrite("name", &Class_info::name)
+    .def_readwrite("rgb", &Class_info::rgb)
+    .def_property("orientation", [](const Class_info& c) -> py::object {
+                    const char* w = orientation_word(c.orientation);
+                    return w ? py::object(py::str(w)) : py::object(py::none());
+                  },
+                  [](Class_info& c, py::object o) {
+                    if (o.is_none()) {
+                      c.orientation.reset();
+                      return;
+                    }
+                    py::list one;
+                    py::dict d;
+                    d["name"] = c.name;
+                    d["orientation"] = o;
+                    one.append(d);
+                    c.orientation = classes_from_python(one).front().orientation;
+                  },
+                  "up | down | horizontal | none, or None (the gravity prior's defaults)")
+    .def("__repr__", [](const Class_info& c) { return "sml.ClassInfo(" + std::to_string(c.index) + ", '" + c.name + "')"; });
+
+  py::class_<Py_scene>(m, "Scene", "A scene folder in memory (sml.read_scene). Vertices are recentred: file "
+                                   "coordinates = vertices + origin; the poses are those of the recentred mesh.")
+    .def_property_readonly("vertices", [](const Py_scene& s) {
+      const Mesh& mesh = s.scene->mesh;
+      std::vector<double> v;
+      v.reserve(3 * mesh.number_of_vertices());
+      for (vertex_descriptor x : mesh.vertices()) {
+        const Point_3& p = mesh.point(x);
+        v.insert(v.end(), {p.x(), p.y(), p.z()});
+      }
+      return to_numpy(std::move(v), {py::ssize_t(mesh.number_of_vertices()), 3});
+    }, "(V, 3) float64, recentred (add origin for the file's coordinates)")
+    .def_property_readonly("faces", [](const Py_scene& s) {
+      const Mesh& mesh = s.scene->mesh;
+      std::vector<std::int64_t> f;
+      f.reserve(3 * mesh.number_of_faces());
+      const Triangle_arrays arrays = make_triangle_arrays(mesh);
+      for (const auto& t : arrays.triangles) f.insert(f.end(), {t[0], t[1], t[2]});
+      return to_numpy(std::move(f), {py::ssize_t(mesh.number_of_faces()), 3});
+    }, "(F, 3) int64 vertex indices; face i is face i of the file")
+    .def_property("classes", [](const Py_scene& s) { return s.scene->classes; },
+                  [](Py_scene& s, py::object c) { s.scene->classes = classes_from_python(c); },
+                  "list of ClassInfo (a copy; assign a list to change them)")
+    .def_property("views", [](const Py_scene& s) { return s.scene->views; },
+                  [](Py_scene& s, py::object v) { s.scene->views = views_from_python(v); },
+                  "list of View (a copy; assign a list to change them)")
+    .def_property_readonly("origin", [](const Py_scene& s) { return s.scene->origin; })
+    .def_property_readonly("gt_faces", [](const Py_scene& s) -> py::object {
+      if (s.scene->gt_faces.empty()) return py::none();
+      std::vector<int> g = s.scene->gt_faces;
+      return to_numpy(std::move(g), {py::ssize_t(g.size())});
+    }, "(F,) int32 ground-truth labels (-1 void), or None")
+    .def_property_readonly("root", [](const Py_scene& s) { return s.scene->root.string(); })
+    .def_property_readonly("mesh_path", [](const Py_scene& s) { return s.scene->mesh_path.string(); })
+    .def_property_readonly("num_faces", [](const Py_scene& s) { return s.scene->mesh.number_of_faces(); })
+    .def("__repr__", [](const Py_scene& s) {
+      return "sml.Scene('" + s.scene->root.string() + "', " + std::to_string(s.scene->mesh.number_of_faces()) +
+             " faces, " + std::to_string(s.scene->views.size()) + " views)";
+    });
+
+  py::class_<Result>(m, "Result", "What a labeling returns.")
+    .def_readonly("labels", &Result::labels, "(F,) int32 class per face")
+    .def_readonly("posteriors", &Result::posteriors, "(F, C) float32 normalised data-term posteriors")
+    .def_readonly("energy", &Result::energy, "total energy of the labeling (report['result']['energy'])")
+    .def_readonly("report", &Result::report, "the report as a dict (report.json's parameters, result, seconds)")
+    .def("__repr__", [](const Result& r) {
+      return "sml.Result(" + std::to_string(r.labels.size()) + " faces, energy " + std::to_string(r.energy) + ")";
+    });
+
+  m.def("read_scene", &read_scene_py, py::arg("path"), py::kw_only(), py::arg("cameras") = py::none(),
+        py::arg("classes") = py::none(), py::arg("require_likelihoods") = true,
+        py::arg("read_ground_truth") = true,
+        "read_scene(path, *, cameras=None, classes=None, require_likelihoods=True, read_ground_truth=True) -> Scene\n\n"
+        "Loads a scene folder (doc/scene_format.md): mesh, classes.txt, the COLMAP model (text or binary) of "
+        "sparse/ or `cameras`, and the paths of likelihoods/ and gt/. Raises InputError for a bad file.");
+
+  m.def("label", &label_arrays, py::arg("vertices"), py::arg("faces"), py::arg("views"), py::arg("classes"),
+        py::kw_only(), py::arg("likelihoods") = py::none(), py::arg("ground_truth") = py::none(),
+        "label(vertices, faces, views, classes, *, likelihoods=None, ground_truth=None, **options) -> Result\n\n"
+        "Labels the faces of a mesh from calibrated views: the pipeline of `sml label` (visibility, data term, "
+        "coarse labeling, prior, fine labeling). vertices (V, 3) float in the coordinates of the poses; faces "
+        "(F, 3) int; views: sml.View or dicts {model, width, height, params, qvec, tvec[, name]}; classes: "
+        "sml.ClassInfo, names or dicts {name, rgb, orientation}. likelihoods: a list of (H, W, C) float32 / "
+        "float16 / uint8 arrays or (H, W) uint8 labels, one per view (None: the view has none), shared without a "
+        "copy; or a callable f(view_index) -> array called once per view from worker threads; or None: the views' "
+        "likelihood files. options: the keywords of sml.default_options() (those of `sml label`). Runs with the "
+        "GIL released; Ctrl-C interrupts it.");
+
+  m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
+        py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),
+        "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, **options) -> Result\n\n"
+        "What `sml label --scene SCENE --out OUT` does: scene is a folder or an sml.Scene; with out, writes "
+        "labeled.ply, labeled.obj/.mtl, labels.txt and report.json there, all or none (the same files and labels "
+        "as the program). Options as sml.label; orientation={'wall': 'horizontal'} overrides classes.txt.");
+
+  m.def("data_costs", &data_costs_py, py::arg("vertices"), py::arg("faces"), py::arg("views"), py::arg("classes"),
+        py::kw_only(), py::arg("likelihoods") = py::none(),
+        "data_costs(vertices, faces, views, classes, *, likelihoods=None, **options) -> (costs, posteriors, seen)\n\n"
+        "The data term alone: costs (F, C) float32 E_data, posteriors (F, C) float32, seen (F,) float32 projected "
+        "area in pixels (0: no view sees the face). For users with their own MRF.");
+
+  {
+    const Alpha_expansion_options d;
+    m.def("solve_potts", &solve_potts_py, py::arg("unary"), py::arg("edges"), py::arg("weights"),
+          py::kw_only(), py::arg("labels") = py::none(), py::arg("max_sweeps") = d.max_sweeps,
+          py::arg("tolerance") = d.relative_tolerance,
+          py::arg("solver") = potts_solver(Sml_alpha_expansion_tag()).name, py::arg("threads") = 0,
+          "solve_potts(unary, edges, weights, *, labels=None, max_sweeps, tolerance, solver='sml', threads=0) "
+          "-> (labels, energy, info)\n\n"
+          "Minimises sum_v unary[v, l_v] + sum_e weights[e] [l_u != l_v] by alpha-expansion (the pipeline's "
+          "solver): unary (N, L), edges (E, 2) node indices, weights (E,) >= 0, labels an optional start.");
+  }
+
+  m.def("priors", [] {
+    py::list out;
+    for (const Prior_entry* e : registered_priors()) {
+      py::dict d;
+      d["name"] = e->name;
+      d["description"] = e->description;
+      d["mu1"] = e->default_weights.mu1;
+      d["mu2"] = e->default_weights.mu2;
+      d["mu3"] = e->default_weights.mu3;
+      out.append(d);
+    }
+    return out;
+  }, "The registered priors: name, description and default weights (mu1, mu2, mu3).");
+
+  m.def("default_options", &default_labeling_keywords,
+        "Every keyword option of label / label_scene / data_costs with the library's default (None: per prior or "
+        "computed).");
+
+  m.def("prior_costs",
+        [](const std::string& name, py::object vertices, py::object faces, py::object classes_obj,
+           py::object data_costs_obj, py::object coarse_obj, py::kwargs kwargs) {
+          const Mesh mesh = mesh_from_arrays(vertices, faces);
+          std::vector<Class_info> classes = classes_from_python(classes_obj);
+          auto cancel = std::make_shared<Cancel_flag>();
+          Labeling_options o;
+          int threads = 0;
+          kwargs["prior"] = name;
+          apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+          const std::size_t F = mesh.number_of_faces(), C = classes.size();
+          const auto costs = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(data_costs_obj);
+          if (!costs || costs.ndim() != 2 || std::size_t(costs.shape(0)) != F || std::size_t(costs.shape(1)) != C)
+            throw Input_error("data_costs", "expected shape (" + std::to_string(F) + ", " + std::to_string(C) + ")");
+          std::vector<float> unary(costs.data(), costs.data() + costs.size());
+          std::vector<int> coarse;
+          if (!coarse_obj.is_none()) {
+            const auto c = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(coarse_obj);
+            if (!c || c.ndim() != 1 || std::size_t(c.shape(0)) != F)
+              throw Input_error("coarse_labels", "expected one label per face");
+            coarse.assign(c.data(), c.data() + F);
+          }
+          const Prior_entry& entry = o.prior.entry();
+          if (entry.needs_coarse && entry.needs_coarse(o) && coarse.empty())
+            throw Input_error("coarse_labels", "the prior '" + name + "' needs the coarse labeling");
+          std::vector<float> table;
+          run_without_gil(
+            [&] {
+              const Triangle_arrays triangles = make_triangle_arrays(mesh);
+              const Face_geometry geometry = compute_face_geometry(mesh, triangles);
+              const std::vector<int> no_gt;
+              Labeling_report report;
+              const Prior_input input{geometry, coarse, unary, classes, no_gt, o};
+              if (entry.costs) table = entry.costs(input, report);
+            },
+            threads, *cancel);
+          if (table.empty()) return py::array_t<float>(std::vector<py::ssize_t>{0, py::ssize_t(C)});
+          return to_numpy(std::move(table), {py::ssize_t(F), py::ssize_t(C)});
+        },
+        py::arg("prior"), py::arg("vertices"), py::arg("faces"), py::arg("classes"), py::arg("data_costs"),
+        py::kw_only(), py::arg("coarse_labels") = py::none(),
+        "prior_costs(prior, vertices, faces, classes, data_costs, *, coarse_labels=None, **options) -> (F, C) "
+        "float32\n\nThe cost table E_prior of a registered prior (empty for 'none'); the local, robust and global "
+        "priors read the coarse labeling.");
+
+  m.def("render",
+        [](py::object vertices, py::object faces, const View& view, const std::string& backend, bool cull) {
+          const Mesh mesh = mesh_from_arrays(vertices, faces);
+          Visibility_options options;
+          options.backend = cli::from_word(backend, options.backend);
+          if (cli::word(options.backend) != backend) throw Input_error("backend", "expected rasterize or ray-cast");
+          options.cull_back_faces = cull;
+          Face_id_buffer buffer;
+          {
+            py::gil_scoped_release release;
+            const Visibility_context context(mesh);
+            buffer = context.render(view.camera, view.pose, options);
+          }
+          const py::ssize_t H = buffer.height, W = buffer.width;
+          return py::make_tuple(to_numpy(std::move(buffer.face), {H, W}), to_numpy(std::move(buffer.depth), {H, W}));
+        },
+        py::arg("vertices"), py::arg("faces"), py::arg("view"), py::kw_only(),
+        py::arg("backend") = cli::word(Visibility_options().backend),
+        py::arg("cull_back_faces") = Visibility_options().cull_back_faces,
+        "render(vertices, faces, view, *, backend='rasterize', cull_back_faces=False) -> (face_ids, depth)\n\n"
+        "The face-ID buffer (H, W) int32 (-1: no face) and depth (H, W) float32 of a view at its camera's size.");
+
+  m.def("evaluate",
+        [](const Py_scene& s, py::object labels_obj, py::object out) {
+          const Scene& scene = *s.scene;
+          const auto l = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(labels_obj);
+          if (!l || l.ndim() != 1 || std::size_t(l.shape(0)) != scene.mesh.number_of_faces())
+            throw Input_error("labels", "expected one label per face, shape (" +
+                                          std::to_string(scene.mesh.number_of_faces()) + ",)");
+          const std::vector<int> labels(l.data(), l.data() + l.shape(0));
+          for (std::size_t i = 0; i < labels.size(); ++i)
+            if (labels[i] < -1 || labels[i] >= scene.num_classes())
+              throw Input_error("labels", "face " + std::to_string(i) + ": label " + std::to_string(labels[i]) +
+                                            ", expected -1 or a class index < " + std::to_string(scene.num_classes()));
+          Evaluation_options options;
+          if (!out.is_none()) options.out_dir = out.cast<std::filesystem::path>();
+          else options.write_view_images = options.write_report = false;
+          std::string json;
+          {
+            py::gil_scoped_release release;
+            if (!options.out_dir.empty()) std::filesystem::create_directories(options.out_dir);
+            const Visibility_context context(scene.mesh);
+            json = evaluation_to_json(evaluate_labels(scene, context, labels, options), scene.classes).dump();
+          }
+          return json_to_python(json);
+        },
+        py::arg("scene"), py::arg("labels"), py::kw_only(), py::arg("out") = py::none(),
+        "evaluate(scene, labels, *, out=None) -> dict\n\nWhat `sml evaluate` computes: the labels rendered into "
+        "the views' gt/ images and compared per pixel, and per face with gt_faces.txt (doc/metrics.md). With out, "
+        "writes evaluation.json, evaluation.txt and the per-view images there.");
+
+  {
+    const synth::Synth_options d;
+    m.def("synthesize",
+          [](const std::filesystem::path& out, const std::string& preset, std::size_t faces, int views, int width,
+             int height, std::uint64_t seed, double difficulty, const std::string& dtype) {
+            synth::Synth_options o;
+            if (!synth::parse_preset(preset, o.preset))
+              throw Input_error("preset", "'" + preset + "', expected street, fountain, courtyard or failure");
+            if (!synth::parse_likelihood_dtype(dtype, o.dtype))
+              throw Input_error("dtype", "'" + dtype + "', expected uint8, float16 or float32");
+            if (faces < 100 || views < 1 || width < 16 || height < 16)
+              throw Input_error("faces, views, width, height", "expected faces >= 100, views >= 1, sizes >= 16");
+            o.faces = faces, o.views = views, o.width = width, o.height = height, o.seed = seed;
+            o.difficulty = difficulty;
+            synth::Synth_summary s;
+            {
+              py::gil_scoped_release release;
+              s = synth::synthesize_scene(o, out);
+            }
+            py::dict d;
+            d["faces"] = s.faces;
+            d["vertices"] = s.vertices;
+            d["views"] = s.views;
+            d["class_faces"] = s.class_faces;
+            d["faces_seen"] = s.faces_seen;
+            d["argmax_face_accuracy"] = s.argmax_face_accuracy;
+            d["argmax_class_recall"] = s.argmax_class_recall;
+            return d;
+          },
+          py::arg("out"), py::kw_only(), py::arg("preset") = synth::preset_name(d.preset),
+          py::arg("faces") = d.faces, py::arg("views") = d.views, py::arg("width") = d.width,
+          py::arg("height") = d.height, py::arg("seed") = d.seed, py::arg("difficulty") = d.difficulty,
+          py::arg("dtype") = synth::likelihood_dtype_name(d.dtype),
+          "synthesize(out, *, preset='street', faces, views, width, height, seed, difficulty, dtype) -> dict\n\n"
+          "Writes a synthetic scene folder (what `sml synth` writes) and returns its summary.");
+  }
+}
