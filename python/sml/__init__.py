@@ -36,12 +36,13 @@ from ._sml import (  # noqa: F401
     render,
     solve_potts,
     synthesize,
+    write_labeled_ply,
 )
 
 __all__ = [
     "Camera", "ClassInfo", "InputError", "OutputError", "Pose", "Result", "Scene", "View",
     "data_costs", "default_options", "evaluate", "label", "label_scene", "prior_costs", "priors",
-    "read_scene", "render", "solve_potts", "synthesize",
+    "read_scene", "render", "solve_potts", "synthesize", "write_labeled_ply",
 ]
 
 

@@ -563,6 +563,39 @@ PYBIND11_MODULE(_sml, m)
           "solver): unary (N, L), edges (E, 2) node indices, weights (E,) >= 0, labels an optional start.");
   }
 
+  m.def("write_labeled_ply",
+        [](const std::filesystem::path& path, py::object vertices, py::object faces, py::object labels_obj,
+           py::object classes_obj, py::object posteriors_obj, py::object origin_obj) {
+          const Mesh mesh = mesh_from_arrays(vertices, faces);
+          const std::vector<Class_info> classes = classes_from_python(classes_obj);
+          const std::size_t F = mesh.number_of_faces(), C = classes.size();
+          const auto l = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(labels_obj);
+          if (!l || l.ndim() != 1 || std::size_t(l.shape(0)) != F)
+            throw Input_error("labels", "expected one label per face, shape (" + std::to_string(F) + ",)");
+          const std::vector<int> labels(l.data(), l.data() + F);
+          for (std::size_t i = 0; i < F; ++i)
+            if (labels[i] < -1 || labels[i] >= int(C))
+              throw Input_error("labels", "face " + std::to_string(i) + ": label " + std::to_string(labels[i]) +
+                                            ", expected -1 or a class index < " + std::to_string(C));
+          const Eigen::Vector3d origin =
+            origin_obj.is_none() ? Eigen::Vector3d::Zero() : origin_obj.cast<Eigen::Vector3d>();
+          std::vector<float> posteriors;
+          if (!posteriors_obj.is_none()) {
+            const auto p = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(posteriors_obj);
+            if (!p || p.ndim() != 2 || std::size_t(p.shape(0)) != F || std::size_t(p.shape(1)) != C)
+              throw Input_error("posteriors", "expected shape (" + std::to_string(F) + ", " + std::to_string(C) + ")");
+            posteriors.assign(p.data(), p.data() + p.size());
+          }
+          py::gil_scoped_release release;
+          if (posteriors.empty()) write_labeled_ply(path, mesh, origin, labels, classes);
+          else write_labeled_ply(path, mesh, origin, labels, classes, posteriors);
+        },
+        py::arg("path"), py::arg("vertices"), py::arg("faces"), py::arg("labels"), py::arg("classes"),
+        py::kw_only(), py::arg("posteriors") = py::none(), py::arg("origin") = py::none(),
+        "write_labeled_ply(path, vertices, faces, labels, classes, *, posteriors=None, origin=None)\n\n"
+        "Writes the labeled PLY of `sml label` (binary; x y z = vertices + origin; per face the label, the class "
+        "colour and, with posteriors, label_probabilities), atomically.");
+
   m.def("priors", [] {
     py::list out;
     for (const Prior_entry* e : registered_priors()) {

@@ -77,3 +77,12 @@ def test_defaults_are_the_library_defaults(street, tmp_path):
     assert p["max_sweeps"] == d["max_sweeps"]
     local = [x for x in sml.priors() if x["name"] == "local"][0]
     assert p["mu1"] == local["mu1"]
+
+
+def test_write_labeled_ply_equals_program(street, tmp_path):
+    run_program("label", "--scene", street, "--out", tmp_path / "program")
+    scene = sml.read_scene(street)
+    r = sml.label(scene.vertices, scene.faces, scene.views, scene.classes, likelihoods=load_likelihoods(scene))
+    sml.write_labeled_ply(str(tmp_path / "mine.ply"), scene.vertices, scene.faces, r.labels, scene.classes,
+                          posteriors=r.posteriors, origin=scene.origin)
+    assert filecmp.cmp(tmp_path / "program" / "labeled.ply", tmp_path / "mine.ply", shallow=False)

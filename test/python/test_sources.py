@@ -152,3 +152,14 @@ def test_synthesize_and_evaluate(tmp_path):
     ev = sml.evaluate(scene, r.labels)
     assert 0.0 <= ev["faces"]["accuracy"] <= 1.0
     assert "pixels" in ev
+
+
+def test_open3d_mesh_arrays(street_scene):
+    o3d = pytest.importorskip("open3d", reason="python3-open3d is not installed (optional; Debian 12 has it)")
+    scene, arrays = street_scene
+    mesh = o3d.geometry.TriangleMesh(o3d.utility.Vector3dVector(scene.vertices),
+                                     o3d.utility.Vector3iVector(scene.faces.astype(np.int32)))
+    r = sml.label(np.asarray(mesh.vertices), np.asarray(mesh.triangles), scene.views, scene.classes,
+                  likelihoods=arrays)
+    ref = sml.label(scene.vertices, scene.faces, scene.views, scene.classes, likelihoods=arrays)
+    assert r.labels.tobytes() == ref.labels.tobytes()
