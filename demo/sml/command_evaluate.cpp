@@ -7,6 +7,7 @@
 
 #include <sml/atomic_file.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 
@@ -34,6 +35,12 @@ Run add_evaluate_command(CLI::App& app)
     Scene_read_options read;
     read.require_likelihoods = false;
     const Scene scene = read_scene(args->scene, read);
+    // Nothing to score is an error, not a table of zeros.
+    const bool any_gt_view =
+      std::any_of(scene.views.begin(), scene.views.end(), [](const View& v) { return !v.gt_path.empty(); });
+    if (!any_gt_view && scene.gt_faces.empty())
+      throw Input_error(args->scene, "nothing to evaluate: no view has a ground-truth image gt/<stem>.png and there is "
+                                     "no gt_faces.txt (doc/scene_format.md)");
     const std::vector<int> labels = read_labels_file(args->labels, scene.mesh.number_of_faces());
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views in " + std::to_string(clock.lap()) + " s");

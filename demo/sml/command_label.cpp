@@ -7,6 +7,7 @@
 #include "option_names.h"
 #include "view_overlays.h"
 #include "segmentation_args.h"
+#include "number_checks.h"
 
 #include <sml/atomic_file.h>
 #include <sml/io/obj_export.h>
@@ -86,23 +87,24 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--prior", a->prior, prior_help)->check(CLI::IsMember(prior_names))->capture_default_str();
   cmd->add_option("--robust-confidence", o.robust.confidence_exponent,
                   "Robust prior: exponent of the data-term posterior margin in a facet's weight (0 = every facet 1)")
-    ->check(CLI::Range(0.0, 16.0))->capture_default_str();
+    ->check(finite_number(0.0, 16.0))->capture_default_str();
   cmd->add_option("--robust-agreement", a->robust_agreement,
                   "Robust prior: on = leave out facets whose coarse label is not their data argmin")
     ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
   cmd->add_option("--robust-pseudo-count", o.robust.pseudo_count,
                   "Robust prior: shrinkage of a cell's histograms towards larger cells, in facets (0 = none)")
-    ->check(CLI::Range(0.0, 1e9))->capture_default_str();
+    ->check(finite_number(0.0, 1e9))->capture_default_str();
   cmd->add_option("--robust-multiscale", a->robust_multiscale,
                   "Robust prior: on = blend through cells of 2, 4, ... times the edge; off = the cell and the scene")
     ->check(CLI::IsMember({"on", "off"}))->capture_default_str();
-  cmd->add_option("--mu1", o.mu1, "Weight of the prior (default: per prior, see the manual)");
-  cmd->add_option("--mu2", o.mu2, "Weight of the discontinuity term");
-  cmd->add_option("--mu3", o.mu3, "Weight of the Potts smoothness term");
+  cmd->add_option("--mu1", o.mu1, "Weight of the prior (default: per prior, see the manual)")
+    ->check(finite_number(0.0, max_energy_weight));
+  cmd->add_option("--mu2", o.mu2, "Weight of the discontinuity term")->check(finite_number(0.0, max_energy_weight));
+  cmd->add_option("--mu3", o.mu3, "Weight of the Potts smoothness term")->check(finite_number(0.0, max_energy_weight));
   auto* cs = cmd->add_option("--cell-size", o.local.cell_size, "Lattice cell edge, in scene units (default: --cell-fraction)")
-               ->check(CLI::PositiveNumber);
+               ->check(positive_number());
   cmd->add_option("--cell-fraction", o.local.cell_fraction, "Lattice cell edge as a fraction of the largest bounding-box extent")
-    ->check(CLI::Range(1e-6, 1.0))->excludes(cs)->capture_default_str();
+    ->check(finite_number(1e-6, 1.0))->excludes(cs)->capture_default_str();
   cmd->add_option("--azimuth-bins", o.local.azimuth_bins, "Azimuth histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
   cmd->add_option("--inclination-bins", o.local.inclination_bins, "Inclination histogram bins")->check(CLI::Range(1, 4096))->capture_default_str();
   cmd->add_option("--normalization", a->normalization, "Local histograms: per-class = p(n|l,cell), per-cell = p(n,l|cell)")
@@ -118,9 +120,10 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::IsMember({potts_solver(Sml_alpha_expansion_tag()).name, potts_solver(Cgal_alpha_expansion_tag()).name}))
     ->capture_default_str();
   cmd->add_option("--max-sweeps", o.solver.max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
-  cmd->add_option("--tolerance", o.solver.relative_tolerance, "Stop when a sweep lowers the energy by less than this fraction")->capture_default_str();
+  cmd->add_option("--tolerance", o.solver.relative_tolerance, "Stop when a sweep lowers the energy by less than this fraction")
+    ->check(finite_number(0.0, 1.0))->capture_default_str();
   cmd->add_option("--hard-confidence", o.data.hard_confidence, "Likelihood of the labelled class in hard-label PNGs")
-    ->check(CLI::Range(0.0, 1.0))->capture_default_str();
+    ->check(finite_number(0.0, 1.0))->capture_default_str();
   cmd->add_option("--visibility", a->backend, "Visibility backend")
     ->check(CLI::IsMember(choices(o.data.visibility.backend)))->capture_default_str();
   cmd->add_flag("--cull-back-faces", o.data.visibility.cull_back_faces, "Facets facing away from a camera are not seen by it");
@@ -142,6 +145,7 @@ Run add_label_command(CLI::App& app)
 
   return [a, config]() {
     Stopwatch total, clock;
+    check_direction("--up", a->up);  // before any work: a usage error (exit 2)
     make_output_dir(a->out);
     Scene_read_options read_options;
     read_options.sparse_dir = a->cameras;
@@ -217,6 +221,12 @@ Run add_label_command(CLI::App& app)
                            ") sees none of the mesh; it adds nothing to the data term");
         std::cerr << "sml: warning: " << warnings.back() << std::endl;
       }
+    // All-zero (or all "unknown") scores everywhere: the labels would be class 0 by tie, silently.
+    if (r.faces > 0 && r.faces_without_evidence == r.faces) {
+      warnings.push_back("no view gives any class evidence (every score of every view that sees the mesh is zero or "
+                         "unknown): the labels carry no information");
+      std::cerr << "sml: warning: " << warnings.back() << std::endl;
+    }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +

@@ -2,12 +2,14 @@
 // sml: semantic mesh labeling from calibrated images and their 2D segmentations.
 #include "command.h"
 #include "json_config.h"
+#include "number_checks.h"
 
 #include <sml/atomic_file.h>
 #include <sml/error.h>
 
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <iostream>
 #include <memory>
 #include <new>
@@ -53,7 +55,7 @@ int main(int argc, char** argv)
   app.require_subcommand(1);
   Global_options& g = global_options();
   app.add_option("--threads", g.threads, "Worker threads (0: all cores); results do not depend on it")
-    ->check(CLI::NonNegativeNumber);
+    ->check(whole_number(0, 4096));
   app.add_flag("--quiet,-q", g.quiet, "Only errors on stderr");
   app.add_flag("--verbose,-v", g.verbose, "More log lines");
   app.set_config("--config", "", "JSON file of parameters: keys are the long option names of the subcommand");
@@ -78,8 +80,20 @@ int main(int argc, char** argv)
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? sml::exit_ok : sml::exit_usage;
+    // "sml lable": CLI11 would only say that a subcommand is required.
+    const std::vector<std::string> rest = app.remaining();
+    if (dynamic_cast<const CLI::RequiredError*>(&e) && app.get_subcommands().empty() && !rest.empty() &&
+        !rest.front().empty() && rest.front()[0] != '-') {
+      std::string names;
+      for (const auto& c : commands) names += (names.empty() ? "" : ", ") + c.first->get_name();
+      std::cerr << "sml: error: unknown command '" << rest.front() << "'; the commands are " << names
+                << " (sml --help)" << std::endl;
+      return sml::exit_usage;
+    }
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // Usage errors read like every other error: "sml: error: --mu1: expected ...".
+    std::cerr << "sml: error: " << e.what() << "\nRun with --help for more information." << std::endl;
+    return sml::exit_usage;
   }
 
   std::unique_ptr<tbb::global_control> threads;
@@ -91,6 +105,12 @@ int main(int argc, char** argv)
       if (c.first->parsed()) return c.second();
   } catch (const CLI::ValidationError& e) {
     std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_usage;
+  } catch (const sml::Option_error& e) {
+    // A parameter out of range for these inputs: named by its flag (cell_size -> --cell-size).
+    std::string flag = "--" + e.parameter();
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    std::cerr << "sml: error: " << flag << ": " << e.message() << std::endl;
     return sml::exit_usage;
   } catch (const sml::Input_error& e) {
     std::cerr << "sml: error: " << e.what() << std::endl;

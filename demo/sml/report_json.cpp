@@ -64,6 +64,7 @@ nlohmann::json labeling_report_json(const Labeling_report& r)
   j["faces"] = r.faces;
   j["edges"] = r.edges;
   j["faces_unseen"] = r.unseen_faces;
+  j["faces_without_evidence"] = r.faces_without_evidence;
   j["faces_without_normal"] = r.faces_without_normal;
   nlohmann::json views = nlohmann::json::array();
   for (const View_coverage& v : r.views)

@@ -2,6 +2,7 @@
 #include "segmentation_args.h"
 
 #include "command.h"
+#include "number_checks.h"
 
 #include <algorithm>
 
@@ -16,12 +17,12 @@ void add_segmentation_options(CLI::App* cmd, Segmentation_args& a, CLI::Option* 
                                   "scene's classes)"));
   added.push_back(cmd->add_option("--likelihood-scale", a.options.scale,
                                   "Size of the scores: the photo's size times this factor")
-                    ->check(CLI::Range(1e-3, 16.0))
+                    ->check(finite_number(1e-3, 16.0))
                     ->capture_default_str());
   added.push_back(cmd->add_option("--max-ignored", a.options.max_ignored,
                                   "A pixel whose ignored share (classes mapped to 'ignore') exceeds this has no "
                                   "evidence (all-zero scores)")
-                    ->check(CLI::Range(0.0, 1.0))
+                    ->check(finite_number(0.0, 1.0))
                     ->capture_default_str());
   added.push_back(cmd->add_option("--likelihood-dtype", a.dtype, "Storage of the scores in memory and in .npy files")
                     ->check(CLI::IsMember({"float16", "float32"}))

@@ -4,6 +4,8 @@
 
 // The synthesizer's options on the command line, shared by `sml synth` and `sml demo`.
 
+#include "number_checks.h"
+
 #include <sml/synth/synthesize.h>
 
 #include <CLI/CLI.hpp>
@@ -44,7 +46,7 @@ inline void add_synth_options(CLI::App& cmd, Synth_args& a)
     ->check(CLI::IsMember({"street", "fountain", "courtyard", "failure"}))->capture_default_str();
   cmd.add_option("--seed", a.seed, "Random seed (same seed, same scene)")->capture_default_str();
   cmd.add_option("--difficulty", a.difficulty, "Noise of the simulated classifier (1 = default)")
-    ->check(CLI::Range(0.0, 10.0))->capture_default_str();
+    ->check(finite_number(0.0, 10.0))->capture_default_str();
   cmd.add_option("--faces", a.faces, "Approximate number of faces")->check(CLI::Range(std::size_t(100), std::size_t(5000000)))->capture_default_str();
   cmd.add_option("--views", a.views, "Number of views")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_option("--width", a.width, "Image width")->check(CLI::Range(16, 20000))->capture_default_str();

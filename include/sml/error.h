@@ -45,6 +45,24 @@ private:
   std::size_t m_line;
 };
 
+/// A parameter out of its range, found when the inputs are known (a lattice
+/// cell size too small for the scene's extent, ...). parameter() is the name of
+/// the field of the options (`cell_size`); the program names its flag
+/// (`--cell-size`) and exits 2, as for a range checked when parsing.
+class Option_error : public std::invalid_argument
+{
+public:
+  /// what() reads "<parameter>: <message>".
+  Option_error(const std::string& parameter, const std::string& message)
+    : std::invalid_argument(parameter + ": " + message), m_parameter(parameter), m_message(message) {}
+  const std::string& parameter() const { return m_parameter; }
+  /// What is wrong, without the parameter's name.
+  const std::string& message() const { return m_message; }
+
+private:
+  std::string m_parameter, m_message;
+};
+
 /// An output could not be written.
 class Output_error : public std::runtime_error
 {

@@ -140,6 +140,9 @@ struct Labeling_report
 {
   Energy_weights weights;
   std::size_t faces = 0, edges = 0, unseen_faces = 0, faces_without_normal = 0;
+  /// Faces whose every score is zero, seen or not (all-zero or "unknown"
+  /// likelihoods): the data term knows nothing of them.
+  std::size_t faces_without_evidence = 0;
   std::vector<View_coverage> views;
   double data_seconds = 0;        ///< visibility and data term
   double graph_seconds = 0;       ///< face geometry and adjacency

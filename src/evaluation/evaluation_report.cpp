@@ -9,6 +9,12 @@
 namespace sml {
 namespace {
 
+/// A score, or null when nothing was scored (no pixel, no face).
+nlohmann::json score_or_null(double value, std::uint64_t scored)
+{
+  return scored > 0 ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
 std::string class_name(const std::vector<Class_info>& classes, int c)
 {
   return c < int(classes.size()) ? classes[std::size_t(c)].name : "class " + std::to_string(c);
@@ -46,12 +52,13 @@ nlohmann::json metrics_json(const Label_metrics& m, const std::vector<Class_info
     counts.push_back(std::move(row));
     unlabeled.push_back(m.confusion.unlabeled(g));
   }
+  // Nothing scored: the scores are null, never a 0 that reads like a result.
   return {{"total", m.total},
           {"correct", m.correct},
-          {"accuracy", m.accuracy},
-          {"mean_iou", m.mean_iou},
+          {"accuracy", score_or_null(m.accuracy, m.total)},
+          {"mean_iou", score_or_null(m.mean_iou, m.total)},
           {"mean_iou_convention", "mean over the classes present in the ground truth or the prediction"},
-          {"mean_iou_gt_classes", m.mean_iou_gt_classes},
+          {"mean_iou_gt_classes", score_or_null(m.mean_iou_gt_classes, m.total)},
           {"num_present_classes", m.num_present_classes},
           {"num_gt_classes", m.num_gt_classes},
           {"per_class", std::move(per_class)},
@@ -78,8 +85,8 @@ nlohmann::json view_json(const View_evaluation& v, const std::vector<Class_info>
           {"void_pixels", v.void_pixels},
           {"background_pixels", v.background_pixels},
           {"unlabeled_pixels", v.unlabeled_pixels},
-          {"pixel_accuracy", metrics.accuracy},
-          {"mean_iou", metrics.mean_iou},
+          {"pixel_accuracy", score_or_null(metrics.accuracy, metrics.total)},
+          {"mean_iou", score_or_null(metrics.mean_iou, metrics.total)},
           {"image", v.image_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(v.image_path.string())},
           {"per_class", std::move(per_class)}};
 }
@@ -113,10 +120,11 @@ nlohmann::json evaluation_to_json(const Evaluation& evaluation, const std::vecto
   nlohmann::json views = nlohmann::json::array();
   for (const View_evaluation& v : evaluation.views) views.push_back(view_json(v, classes));
   nlohmann::json j;
-  j["pixel_accuracy"] = evaluation.pixels.accuracy;
-  j["mean_iou"] = evaluation.pixels.mean_iou;
+  const std::uint64_t scored = evaluation.pixels.total;
+  j["pixel_accuracy"] = score_or_null(evaluation.pixels.accuracy, scored);
+  j["mean_iou"] = score_or_null(evaluation.pixels.mean_iou, scored);
   j["mean_iou_convention"] = "mean over the classes present in the ground truth or the prediction";
-  j["mean_iou_gt_classes"] = evaluation.pixels.mean_iou_gt_classes;
+  j["mean_iou_gt_classes"] = score_or_null(evaluation.pixels.mean_iou_gt_classes, scored);
   j["face_accuracy"] = evaluation.faces ? nlohmann::json(evaluation.faces->accuracy) : nlohmann::json(nullptr);
   j["face_mean_iou"] = evaluation.faces ? nlohmann::json(evaluation.faces->mean_iou) : nlohmann::json(nullptr);
   j["face_mean_iou_gt_classes"] =
@@ -146,13 +154,21 @@ std::string format_evaluation_table(const Evaluation& evaluation, const std::vec
     unlabeled += v.unlabeled_pixels;
   }
   char line[256];
-  std::snprintf(line, sizeof line,
-                "pixel accuracy %.4f   mean IoU %.4f over the %d classes in the ground truth or the prediction, "
-                "%.4f over the %d of the ground truth\n  (%llu pixels scored in %zu views; not scored: %llu void, "
-                "%llu background; %llu on unlabeled faces)\n",
-                m.accuracy, m.mean_iou, m.num_present_classes, m.mean_iou_gt_classes, m.num_gt_classes, static_cast<unsigned long long>(m.total), evaluation.views.size(),
-                static_cast<unsigned long long>(void_pixels), static_cast<unsigned long long>(background),
-                static_cast<unsigned long long>(unlabeled));
+  if (m.total == 0)
+    std::snprintf(line, sizeof line,
+                  "pixel accuracy -        mean IoU -        (no pixel scored in %zu views: no gt/ image, or only "
+                  "void; not scored: %llu void, %llu background; %llu on unlabeled faces)\n",
+                  evaluation.views.size(), static_cast<unsigned long long>(void_pixels),
+                  static_cast<unsigned long long>(background), static_cast<unsigned long long>(unlabeled));
+  else
+    std::snprintf(line, sizeof line,
+                  "pixel accuracy %.4f   mean IoU %.4f over the %d classes in the ground truth or the prediction, "
+                  "%.4f over the %d of the ground truth\n  (%llu pixels scored in %zu views; not scored: %llu void, "
+                  "%llu background; %llu on unlabeled faces)\n",
+                  m.accuracy, m.mean_iou, m.num_present_classes, m.mean_iou_gt_classes, m.num_gt_classes,
+                  static_cast<unsigned long long>(m.total), evaluation.views.size(),
+                  static_cast<unsigned long long>(void_pixels), static_cast<unsigned long long>(background),
+                  static_cast<unsigned long long>(unlabeled));
   t += line;
   if (evaluation.faces) {
     const Label_metrics& f = *evaluation.faces;

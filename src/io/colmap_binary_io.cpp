@@ -6,6 +6,7 @@
 #include <sml/io/scene_io.h>
 
 #include "io/colmap_cameras.h"
+#include "io/image_names.h"
 
 #include <cmath>
 #include <cstdint>
@@ -147,6 +148,7 @@ std::vector<View> read_colmap_binary(const std::filesystem::path& cameras_bin, c
   views.reserve(n);
   std::unordered_set<int> ids;
   std::set<std::string> names;
+  internal::Image_stems stems;
   for (std::uint64_t i = 0; i < n; ++i) {
     const std::string rec = record("image", i);
     View view;
@@ -159,7 +161,7 @@ std::vector<View> read_colmap_binary(const std::filesystem::path& cameras_bin, c
       v[k] = in.read<double>(where + ", field " + field[k]);
       if (!std::isfinite(v[k])) throw in.fail(where + ", field " + field[k] + ": not a finite number");
     }
-    const double qnorm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+    const double qnorm = internal::quaternion_norm(v);
     if (!(qnorm > 1e-9)) throw in.fail(where + ", fields qw qx qy qz: the quaternion has zero norm, expected a rotation");
     const std::int32_t camera_id = in.read<std::int32_t>(where + ", field camera_id");
     const auto cam = cameras.find(camera_id);
@@ -168,10 +170,12 @@ std::vector<View> read_colmap_binary(const std::filesystem::path& cameras_bin, c
                     cameras_bin.filename().string() + ")");
     view.name = in.read_string(where + ", field name");
     if (!names.insert(view.name).second) throw in.fail(where + ", field name: duplicate image name '" + view.name + "'");
-    std::filesystem::path stem(view.name);
-    stem.replace_extension();
-    view.stem = stem.generic_string();
+    if (const std::string problem = internal::image_name_problem(view.name); !problem.empty())
+      throw in.fail(where + ", field name: " + problem);
+    view.stem = internal::image_stem(view.name);
     if (view.stem.empty()) throw in.fail(where + ", field name: '" + view.name + "' has no stem");
+    if (const std::string clash = stems.add(view.stem, view.name, where); !clash.empty())
+      throw in.fail(where + ", field name: " + clash);
     const std::uint64_t points = in.read<std::uint64_t>(where + ", field num_points2D");
     if (points > in.remaining() / 24)
       throw in.fail(where + ", field num_points2D: " + std::to_string(points) + " points do not fit in the file");

@@ -3,6 +3,8 @@
 
 #include <sml/error.h>
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -28,6 +30,16 @@ std::map<int, const Camera*> distinct_cameras(const std::vector<View>& views, co
                                   std::to_string(v.camera.id));
   }
   return cameras;
+}
+
+double quaternion_norm(const double* q)
+{
+  double largest = 0.0;
+  for (int k = 0; k < 4; ++k) largest = std::max(largest, std::abs(q[k]));
+  if (!(largest > 0.0)) return 0.0;
+  double sum = 0.0;
+  for (int k = 0; k < 4; ++k) sum += (q[k] / largest) * (q[k] / largest);
+  return largest * std::sqrt(sum);
 }
 
 } // namespace internal

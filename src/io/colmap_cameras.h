@@ -22,6 +22,11 @@ void make_sparse_dir(const std::filesystem::path& sparse_dir);
 /// \throws std::invalid_argument (naming `who`) when two different cameras share an id.
 std::map<int, const Camera*> distinct_cameras(const std::vector<View>& views, const char* who);
 
+/// The norm of the quaternion (qw, qx, qy, qz) = q[0..3], without overflow or
+/// underflow for any finite q (1e300 * (1, 0, 0, 0) is a rotation like any
+/// other): the components are scaled by the largest first.
+double quaternion_norm(const double* q);
+
 } // namespace internal
 } // namespace sml
 

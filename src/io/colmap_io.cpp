@@ -5,6 +5,7 @@
 #include <sml/io/scene_io.h>
 
 #include "io/colmap_cameras.h"
+#include "io/image_names.h"
 #include "io/text_parsing.h"
 
 #include <cmath>
@@ -88,6 +89,7 @@ std::vector<View> read_colmap_text(const std::filesystem::path& cameras_txt, con
   std::vector<View> views;
   std::unordered_set<int> ids;
   std::set<std::string, std::less<>> names;
+  internal::Image_stems stems;
   std::vector<std::string_view> tok;
   std::string_view line;
   while (lines.next(line)) {
@@ -109,7 +111,7 @@ std::vector<View> read_colmap_text(const std::filesystem::path& cameras_txt, con
       if (!internal::parse_double(tok[1 + k], v[k]))
         throw Input_error(path, ln, std::string("field ") + field[k] + ": expected a finite number, found " +
                                       internal::quoted(tok[1 + k]));
-    const double qnorm = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+    const double qnorm = internal::quaternion_norm(v);
     if (!(qnorm > 1e-9))
       throw Input_error(path, ln, "fields QW QX QY QZ: the quaternion has zero norm, expected a rotation");
     int camera_id = 0;
@@ -124,10 +126,12 @@ std::vector<View> read_colmap_text(const std::filesystem::path& cameras_txt, con
     view.name = std::string(internal::trim(content.substr(name_begin)));
     if (!names.insert(view.name).second)
       throw Input_error(path, ln, "field NAME: duplicate image name " + internal::quoted(view.name));
-    std::filesystem::path stem(view.name);
-    stem.replace_extension();
-    view.stem = stem.generic_string();
+    if (const std::string problem = internal::image_name_problem(view.name); !problem.empty())
+      throw Input_error(path, ln, "field NAME: " + problem);
+    view.stem = internal::image_stem(view.name);
     if (view.stem.empty()) throw Input_error(path, ln, "field NAME: " + internal::quoted(view.name) + " has no stem");
+    if (const std::string clash = stems.add(view.stem, view.name, "line " + std::to_string(ln)); !clash.empty())
+      throw Input_error(path, ln, "field NAME: " + clash);
     view.camera = cam->second;
     view.pose = pose_from_colmap(v[0] / qnorm, v[1] / qnorm, v[2] / qnorm, v[3] / qnorm,
                                  Eigen::Vector3d(v[4], v[5], v[6]));

@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -28,6 +29,9 @@ namespace sml {
 namespace internal {
 
 namespace {
+
+// See read_triangle_soup: beyond this a coordinate is a corrupted file.
+constexpr double max_coordinate_magnitude = 1e12;
 
 namespace PMP = CGAL::Polygon_mesh_processing;
 
@@ -136,6 +140,38 @@ void check_ply_header(const std::filesystem::path& path)
   throw Input_error(path, number, "the PLY header has no 'end_header' line");
 }
 
+/// An OBJ face index out of range, as the file wrote it: CGAL has already
+/// turned "f 1 2 3" into 0-based indices (and a 0, which OBJ does not have,
+/// into a relative one), so its index would name the wrong number. Only on
+/// this error path is the file read again, to find face `face`'s line.
+[[noreturn]] void obj_index_error(const std::filesystem::path& path, std::size_t face, std::size_t num_points)
+{
+  std::ifstream in(path);
+  std::string line;
+  std::size_t line_number = 0, faces = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    std::istringstream tokens(line);
+    std::string keyword;
+    if (!(tokens >> keyword) || keyword != "f") continue;
+    if (faces++ != face) continue;
+    for (std::string item; tokens >> item;) {
+      const long long index = std::atoll(item.c_str());  // "12/5/7": the vertex index is the first number
+      if (index == 0)
+        throw Input_error(path, line_number, "face " + std::to_string(face) + ": vertex index 0; OBJ indices start "
+                                             "at 1 (negative ones count back from the last vertex): is the file 0-based?");
+      const long long n = static_cast<long long>(num_points);
+      if (index > n || index < -n)
+        throw Input_error(path, line_number, "face " + std::to_string(face) + ": vertex index " + item.substr(0, item.find('/')) +
+                                             " out of range, the mesh has " + std::to_string(num_points) +
+                                             " vertices (OBJ indices are 1.." + std::to_string(num_points) + ")");
+    }
+    break;
+  }
+  throw Input_error(path, "face " + std::to_string(face) + ": a vertex index is out of range, the mesh has " +
+                            std::to_string(num_points) + " vertices");
+}
+
 } // namespace
 
 void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
@@ -172,6 +208,16 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
     const Point_3& p = soup.points[i];
     if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z()))
       throw Input_error(path, "vertex " + std::to_string(i) + ": coordinate is not a finite number");
+    // No scene reaches 1e12 units (7 astronomical units in metres, where a double
+    // still resolves 0.1 mm); a coordinate beyond it is a corrupted file, and its
+    // square or the scene's extent would overflow downstream.
+    const double largest = std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())});
+    if (largest > max_coordinate_magnitude) {
+      char value[32];
+      std::snprintf(value, sizeof value, "%.6g", largest);
+      throw Input_error(path, "vertex " + std::to_string(i) + ": coordinate " + value +
+                                " is out of range, expected |x|, |y|, |z| <= 1e12");
+    }
   }
 
   std::size_t num_triangles = 0;
@@ -185,9 +231,11 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
       throw Input_error(path, "face " + std::to_string(f) + ": " + std::to_string(polygon.size()) +
                                 " vertices, expected at least 3");
     for (std::size_t v : polygon)
-      if (v >= num_points)
+      if (v >= num_points) {
+        if (ext == ".obj") obj_index_error(path, f, num_points);  // names the file's own index and line
         throw Input_error(path, "face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
                                   " out of range, the mesh has " + std::to_string(num_points) + " vertices");
+      }
     // Fan triangulation in place: polygon (v0 .. vn-1) -> (v0, vk, vk+1).
     for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
       std::array<std::size_t, 3> t{{polygon[0], polygon[k], polygon[k + 1]}};

@@ -39,6 +39,34 @@ Eigen::Vector3d rounded_bbox_centre(const std::vector<Point_3>& points)
   return Eigen::Vector3d(std::round(c.x()), std::round(c.y()), std::round(c.z()));
 }
 
+/// What is at `path`: nothing (an empty string and false), a regular file
+/// (true), or something a likelihood or ground-truth file cannot be, named in
+/// `what` (a directory, a FIFO, a symbolic link loop or to nothing), which
+/// is bad input, not a missing file.
+bool regular_file_at(const std::filesystem::path& path, std::string& what)
+{
+  namespace fs = std::filesystem;
+  what.clear();
+  std::error_code ec;
+  const fs::file_status link = fs::symlink_status(path, ec);
+  if (ec || link.type() == fs::file_type::not_found) return false;
+  const fs::file_status target = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {
+    what = ec == std::errc::too_many_symbolic_link_levels ? "a symbolic link loop"
+                                                         : "not readable (" + ec.message() + ")";
+    return false;
+  }
+  switch (target.type()) {
+  case fs::file_type::regular: return true;
+  case fs::file_type::not_found: what = "a symbolic link to nothing"; break;
+  case fs::file_type::directory: what = "a directory"; break;
+  case fs::file_type::fifo: what = "a FIFO (named pipe)"; break;
+  case fs::file_type::socket: what = "a socket"; break;
+  default: what = "a special file"; break;
+  }
+  return false;
+}
+
 } // namespace
 
 Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options)
@@ -71,14 +99,20 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
     view.pose = view.pose.recentred(scene.origin);
     const std::filesystem::path npy = folder / "likelihoods" / (view.stem + ".npy");
     const std::filesystem::path png = folder / "likelihoods" / (view.stem + ".png");
-    if (std::filesystem::is_regular_file(npy, ec)) view.likelihood_path = npy;
-    else if (std::filesystem::is_regular_file(png, ec)) view.likelihood_path = png;
+    const std::string of_image =
+      "likelihoods of image " + std::to_string(view.image_id) + " '" + view.name + "' of " + sparse.string();
+    std::string what;
+    if (regular_file_at(npy, what)) view.likelihood_path = npy;
+    else if (!what.empty()) throw Input_error(npy, "is " + what + ", expected the " + of_image);
+    else if (regular_file_at(png, what)) view.likelihood_path = png;
+    else if (!what.empty()) throw Input_error(png, "is " + what + ", expected the " + of_image);
     else if (options.require_likelihoods)
-      throw Input_error(npy, "missing (and no " + png.filename().string() + "): likelihoods of image " +
-                               std::to_string(view.image_id) + " '" + view.name + "' of " + sparse.string());
+      throw Input_error(npy, "missing (and no " + png.filename().string() + "): " + of_image);
     if (options.read_ground_truth) {
       const std::filesystem::path gt = folder / "gt" / (view.stem + ".png");
-      if (std::filesystem::is_regular_file(gt, ec)) view.gt_path = gt;
+      if (regular_file_at(gt, what)) view.gt_path = gt;
+      else if (!what.empty())
+        throw Input_error(gt, "is " + what + ", expected the ground-truth labels of image '" + view.name + "'");
     }
   }
 

@@ -28,7 +28,11 @@ std::string read_whole_file(const std::filesystem::path& path)
   return text;
 }
 
-Text_lines::Text_lines(const std::filesystem::path& path) : m_path(path), m_text(read_whole_file(path)) {}
+Text_lines::Text_lines(const std::filesystem::path& path) : m_path(path), m_text(read_whole_file(path))
+{
+  // A UTF-8 byte order mark (Windows editors write one) is not part of the first line.
+  if (m_text.compare(0, 3, "\xEF\xBB\xBF") == 0) m_pos = 3;
+}
 
 bool Text_lines::next(std::string_view& line)
 {

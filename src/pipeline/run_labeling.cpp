@@ -9,7 +9,12 @@
 #include <sml/priors/prior_common.h>
 #include <sml/priors/prior_registry.h>
 
+#include <sml/error.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 
@@ -126,8 +131,35 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
 
 } // namespace
 
+/// Faces whose class masses are all zero.
+static std::size_t faces_without_evidence(const Class_evidence& evidence)
+{
+  const std::size_t C = std::size_t(evidence.num_classes);
+  std::size_t n = 0;
+  for (std::size_t f = 0; f < evidence.num_faces(); ++f) {
+    const double* m = evidence.mass.data() + f * C;
+    n += std::all_of(m, m + C, [](double x) { return x == 0.0; }) ? 1 : 0;
+  }
+  return n;
+}
+
+/// The weights the user set: finite and >= 0 (a negative weight rewards what the
+/// term penalises; NaN or infinity reaches the solver as a non-finite cost).
+static void check_weights(const Labeling_options& options)
+{
+  const std::pair<const char*, const std::optional<double>*> weights[] = {
+    {"mu1", &options.mu1}, {"mu2", &options.mu2}, {"mu3", &options.mu3}};
+  for (const auto& [name, value] : weights)
+    if (value->has_value() && !(std::isfinite(**value) && **value >= 0.0)) {
+      char text[96];
+      std::snprintf(text, sizeof text, "expected a finite weight >= 0, found %g", **value);
+      throw Option_error(name, text);
+    }
+}
+
 Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& options)
 {
+  check_weights(options);
   if (!in.classes || in.classes->empty()) throw std::invalid_argument("labeling: no classes");
   if ((!in.data_costs || !in.geometry) && !in.triangles)
     throw std::invalid_argument("labeling: no triangles");
@@ -145,6 +177,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, options.data);  // stage 1
     report.views = std::move(evidence->views);
     report.unseen_faces = evidence->num_unseen();
+    report.faces_without_evidence = faces_without_evidence(*evidence);
     out.posteriors = class_posteriors(*evidence);
     report.data_seconds = seconds_since(t0);
     stage_done(options, "visibility+data");

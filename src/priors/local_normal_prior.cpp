@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <sml/priors/local_normal_prior.h>
 
+#include <sml/error.h>
+
 #include "priors/input_checks.h"
 
 #include <tbb/blocked_range.h>
@@ -14,6 +16,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -103,9 +106,9 @@ void check_options(const Local_prior_options& o)
 {
   const char* who = "local_normal_prior";
   if (!std::isfinite(o.cell_size) || o.cell_size < 0.0)
-    throw std::invalid_argument(std::string(who) + ": cell_size must be a finite length >= 0");
+    throw Option_error("cell_size", std::string("expected a finite length >= 0 (") + who + ")");
   if (o.cell_size == 0.0 && !(std::isfinite(o.cell_fraction) && o.cell_fraction > 0.0))
-    throw std::invalid_argument(std::string(who) + ": cell_fraction must be > 0 when cell_size is 0");
+    throw Option_error("cell_fraction", std::string("expected a finite fraction > 0 when cell_size is 0 (") + who + ")");
   // Bins are packed in 16 bits each (Local_normal_histograms::face_bins).
   if (o.azimuth_bins < 1 || o.azimuth_bins > 65535 || o.inclination_bins < 1 || o.inclination_bins > 65535)
     throw std::invalid_argument(std::string(who) + ": bin counts must be in [1, 65535]");
@@ -223,9 +226,17 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
       num_grid_cells *= n;
       h.grid_dims[a] = static_cast<std::int64_t>(std::min(n, 4.0e18));
     }
-    if (num_grid_cells > 4.0e18)
-      throw std::invalid_argument(std::string(who) + ": cell size " + std::to_string(d) +
-                                  " is too small for the scene (more than 4e18 lattice cells)");
+    if (num_grid_cells > 4.0e18) {
+      // The smallest edge that keeps the lattice within the bound, for the message.
+      const double smallest = extent.maxCoeff() / std::cbrt(4.0e18) * 1.01;
+      char text[200];
+      std::snprintf(text, sizeof text,
+                    "%.6g is too small for the scene (extent %.6g x %.6g x %.6g: more than 4e18 lattice cells); "
+                    "expected at least about %.3g",
+                    options.cell_size > 0.0 ? d : options.cell_fraction,
+                    extent.x(), extent.y(), extent.z(), options.cell_size > 0.0 ? smallest : smallest / extent.maxCoeff());
+      throw Option_error(options.cell_size > 0.0 ? "cell_size" : "cell_fraction", text);
+    }
   }
   const std::int64_t nx = h.grid_dims[0], ny = h.grid_dims[1], nz = h.grid_dims[2];
   const std::uint64_t num_grid_cells = F > 0 ? std::uint64_t(nx) * std::uint64_t(ny) * std::uint64_t(nz) : 0;
