@@ -6,6 +6,7 @@
 
 #include "io/mesh_soup.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -23,20 +24,33 @@ std::filesystem::path first_existing_mesh(const std::filesystem::path& folder)
   throw Input_error(folder, "no mesh: expected mesh.ply, mesh.off or mesh.obj");
 }
 
-// The centre of the bounding box, rounded to integers: X - origin is then
-// exact in doubles (both are multiples of the ulp of X), so adding the
-// origin back restores the file's coordinates bit for bit.
-Eigen::Vector3d rounded_bbox_centre(const std::vector<Point_3>& points)
+// The recentring origin: per coordinate, the median of the vertices that faces
+// use (the lower middle one, an input value), rounded to integers. X - origin
+// is then exact in doubles when |X - origin| < |X| (both are multiples of the
+// ulp of X), as for UTM-scale meshes, so adding the origin back restores the
+// file's coordinates bit for bit. A median, not the centre of the bounding
+// box: vertices no face uses (a stray 0,0,0 in a UTM-scale mesh) do not count,
+// and a small component far away (1e7 off) moves it by a vertex or two, not by
+// half the distance, which would leave the scene's coordinates and the views'
+// translations at 1e7 and their differences, the camera-space coordinates,
+// with 1e-9 of rounding. No face: the median of every vertex.
+Eigen::Vector3d recentring_origin(const internal::Triangle_soup& soup)
 {
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (const Point_3& p : points) {
-    const Eigen::Vector3d q(p.x(), p.y(), p.z());
-    lo = lo.cwiseMin(q);
-    hi = hi.cwiseMax(q);
+  std::vector<std::uint8_t> used(soup.points.size(), soup.triangles.empty() ? 1 : 0);
+  for (const auto& t : soup.triangles)
+    for (const std::size_t v : t) used[v] = 1;
+  std::vector<double> values;
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero();
+  for (int axis = 0; axis < 3; ++axis) {
+    values.clear();
+    for (std::size_t v = 0; v < soup.points.size(); ++v)
+      if (used[v]) values.push_back(soup.points[v][axis]);
+    if (values.empty()) break;
+    const auto middle = values.begin() + std::ptrdiff_t((values.size() - 1) / 2);
+    std::nth_element(values.begin(), middle, values.end());
+    origin[axis] = std::round(*middle);
   }
-  const Eigen::Vector3d c = 0.5 * (lo + hi);
-  return Eigen::Vector3d(std::round(c.x()), std::round(c.y()), std::round(c.z()));
+  return origin;
 }
 
 /// What is at `path`: nothing (an empty string and false), a regular file
@@ -90,7 +104,7 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
   Mesh_read_report report;
   internal::Triangle_soup soup;
   internal::read_triangle_soup(scene.mesh_path, soup, report);
-  scene.origin = rounded_bbox_centre(soup.points);
+  scene.origin = recentring_origin(soup);
   const Vector_3 shift(scene.origin.x(), scene.origin.y(), scene.origin.z());
   for (Point_3& p : soup.points) p = p - shift;
   scene.mesh = internal::triangle_soup_to_mesh(scene.mesh_path, soup, report);
