@@ -164,7 +164,8 @@ Run add_label_command(CLI::App& app)
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
       const unsigned threads =
         global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
-      const std::uint64_t need = estimate_label_peak_bytes(scene, threads) +
+      const double scores_scale = segmentation ? segmentation->options().scale : 1.0;  // --likelihood-scale
+      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale) +
                                  (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
       if (limit > 0 && need > limit) {
         std::cerr << "sml: error: " << scene.mesh_path.string() << ": this job needs about " << format_bytes(need)

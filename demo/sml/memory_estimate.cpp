@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -43,33 +45,126 @@ std::uint64_t parse_memory_size(const std::string& text)
   return static_cast<std::uint64_t>(value * scale);
 }
 
-// Calibrated with /usr/bin/time -v (maximum resident set size) on synthesized
-// street scenes, --threads 2 (see doc/manual.md, "Memory"):
-//   20k / 100k / 400k faces, 2 views of 320x240 uint8: 63 / 113 / 301 MB -> ~640 bytes per face;
-//   20k faces, 2 views float32 1600x1200 / 3200x2400: 143 / 413 MB -> per view in flight,
-//   the likelihood image plus 8 bytes per pixel (face-ID and depth buffers).
-// The constants round these up (700 B/face, 64 MB base) and the total gets 25%
-// of headroom, so that the estimate errs on the side of refusing.
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads)
+namespace {
+
+/// What a view's scores take in memory while the data term holds them, and
+/// the size at which its face-ID and depth buffers are rendered: the scores'
+/// own size (Camera::scaled_to), never the camera's.
+struct View_scores
+{
+  std::uint64_t width = 0, height = 0;
+  std::uint64_t bytes = 0;  ///< the image in memory, decoding buffers included
+};
+
+std::uint32_t big_endian_32(const unsigned char* p)
+{
+  return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | std::uint32_t(p[3]);
+}
+
+/// (H, W) of a .npy file from its header: "'shape': (H, W, C)". False when the
+/// header cannot be read that way (the data term will say what is wrong).
+bool npy_shape(const std::filesystem::path& path, std::uint64_t& width, std::uint64_t& height)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::string head(4096, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  const std::size_t key = head.find("'shape'");
+  if (key == std::string::npos) return false;
+  const std::size_t open = head.find('(', key);
+  if (open == std::string::npos) return false;
+  char* end = nullptr;
+  const char* p = head.c_str() + open + 1;
+  const unsigned long long h = std::strtoull(p, &end, 10);
+  if (end == p) return false;
+  p = end;
+  while (*p == ' ' || *p == ',') ++p;
+  const unsigned long long w = std::strtoull(p, &end, 10);
+  if (end == p) return false;
+  width = w;
+  height = h;
+  return true;
+}
+
+/// Width, height and decoded bytes per pixel (channels times bytes per
+/// sample, as OpenCV decodes it: a palette PNG becomes BGR) from a PNG's IHDR.
+bool png_size(const std::filesystem::path& path, std::uint64_t& width, std::uint64_t& height,
+              std::uint64_t& bytes_per_pixel)
+{
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[26] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  if (in.gcount() != std::streamsize(sizeof head) || std::memcmp(head + 12, "IHDR", 4) != 0) return false;
+  width = big_endian_32(head + 16);
+  height = big_endian_32(head + 20);
+  const int depth = head[24], colour = head[25];
+  const std::uint64_t channels = colour == 0 ? 1 : colour == 2 ? 3 : colour == 3 ? 3 : colour == 4 ? 2 : 4;
+  bytes_per_pixel = channels * (depth == 16 ? 2 : 1);
+  return true;
+}
+
+View_scores scores_of(const View& v, double network_scale)
+{
+  View_scores s;
+  std::error_code ec;
+  if (v.likelihood_path.empty()) {
+    // Scores made in memory (a network's, --images): the camera's size times
+    // the scale; the network's own buffers are counted by its estimate.
+    s.width = std::uint64_t(std::llround(std::max(1.0, v.camera.width * network_scale)));
+    s.height = std::uint64_t(std::llround(std::max(1.0, v.camera.height * network_scale)));
+    return s;
+  }
+  const std::uintmax_t size = std::filesystem::file_size(v.likelihood_path, ec);
+  const std::uint64_t file_bytes = ec ? 0 : std::uint64_t(size);
+  if (v.likelihood_path.extension() == ".npy") {
+    s.bytes = file_bytes;  // the body is read as is
+    // A header that cannot be read fails in the data term (exit 3); until
+    // then, at least a byte per pixel bounds the buffers.
+    if (!npy_shape(v.likelihood_path, s.width, s.height)) s.width = file_bytes, s.height = 1;
+    return s;
+  }
+  std::uint64_t decoded = 1;
+  if (!png_size(v.likelihood_path, s.width, s.height, decoded)) return s;  // not a PNG: the data term says so
+  s.bytes = s.width * s.height * (decoded + 1);  // OpenCV's decoded image, then one label byte per pixel
+  return s;
+}
+
+} // namespace
+
+// What `sml label` allocates (the code, with the sizes the data term really uses):
+//  - once: the mesh, its flat arrays and adjacency, the geometry, the MRF graph and
+//    cost tables, the prior's statistics: about 700 + 16 C bytes per face, as
+//    calibrated with /usr/bin/time -v (maximum resident set size) on synthesized street
+//    scenes, --threads 2: 20k / 100k / 400k faces, 2 views of 320x240 uint8: 63 / 113 /
+//    301 MB, about 640 bytes per face; plus the program itself (64 MiB);
+//  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
+//    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
+//    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
+//    camera scaled to its likelihood image: a 100000x75000 camera with 320x240 maps
+//    renders 320x240), the rasterizer's projected vertices (24 bytes per vertex), row
+//    ranges and flags (9 per face), the slot map (4 per face) and the view's sums (at
+//    most every face: 8 + 8 C bytes);
+//  - after the data term, --overlays renders one view at a time: its scores, buffers
+//    and three RGB panels (about 20 bytes per pixel of the scores).
+// The total gets 25% of headroom, so that the estimate errs on the side of refusing.
+// test/robustness/memory_estimate_test.cpp compares it with measured peaks.
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale)
 {
   const std::uint64_t faces = scene.mesh.number_of_faces();
+  const std::uint64_t vertices = scene.mesh.number_of_vertices();
   const std::uint64_t classes = static_cast<std::uint64_t>(std::max(1, scene.num_classes()));
-  std::uint64_t largest_view = 0;
+  const std::uint64_t per_view_mesh = 24 * vertices + (9 + 4 + 8 + 8 * classes) * faces;
+  std::uint64_t largest_view = 0, largest_overlay = 0;
   for (const View& v : scene.views) {
-    const std::uint64_t pixels = std::uint64_t(v.camera.width) * std::uint64_t(v.camera.height);
-    std::uint64_t image = 0;
-    std::error_code ec;
-    if (!v.likelihood_path.empty()) {
-      const std::uintmax_t size = std::filesystem::file_size(v.likelihood_path, ec);
-      image = ec ? 0 : std::uint64_t(size);
-      if (v.likelihood_path.extension() != ".npy") image = std::max(image, pixels); // decoded PNG: a byte per pixel
-    }
-    largest_view = std::max(largest_view, image + 8 * pixels);
+    const View_scores s = scores_of(v, network_scale);
+    const std::uint64_t pixels = s.width * s.height;
+    largest_view = std::max(largest_view, s.bytes + 8 * pixels + per_view_mesh);
+    largest_overlay = std::max(largest_overlay, s.bytes + 20 * pixels);
   }
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
   const std::uint64_t base = 64ull << 20;
   const std::uint64_t per_face = 700 + 16 * classes;
-  const std::uint64_t peak = base + per_face * faces + in_flight * largest_view;
+  const std::uint64_t peak = base + per_face * faces + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;
 }
 

@@ -20,8 +20,12 @@ std::uint64_t default_memory_limit();
 std::uint64_t parse_memory_size(const std::string& text);
 
 /// Estimated peak resident bytes of `sml label` on `scene` with `threads`
-/// views in flight (doc/manual.md gives and justifies the formula).
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads);
+/// views in flight (memory_estimate.cpp and doc/bad_input.md give and justify
+/// the formula). Each view counts at the size of its scores (read from the
+/// .npy header or the PNG's IHDR), at which the data term renders it; a view
+/// without a likelihood file (scores made by a network) at its camera's size
+/// times `network_scale` (--likelihood-scale).
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0);
 
 std::string format_bytes(std::uint64_t bytes);
 
