@@ -137,12 +137,10 @@ Mesh mesh_from_arrays(py::handle vertices_obj, py::handle faces_obj)
     throw Input_error("faces", "dtype " + dtype_string(faces) + ", expected an integer type (int32 or int64)");
 
   using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  using Indices = py::array_t<long long, py::array::c_style | py::array::forcecast>;
-  const Doubles v = Doubles::ensure(vertices);
-  const Indices f = Indices::ensure(faces);
-  if (!v || !f) throw py::error_already_set();
+  const Doubles v = Doubles::ensure(vertices);  // no copy of a C-contiguous float64 array
+  if (!v) throw py::error_already_set();
   internal::Triangle_soup soup;
-  const std::size_t V = std::size_t(v.shape(0)), F = std::size_t(f.shape(0));
+  const std::size_t V = std::size_t(v.shape(0)), F = std::size_t(faces.shape(0));
   soup.points.reserve(V);
   const double* pv = v.data();
   for (std::size_t i = 0; i < V; ++i) {
@@ -152,19 +150,30 @@ Mesh mesh_from_arrays(py::handle vertices_obj, py::handle faces_obj)
     soup.points.emplace_back(x, y, z);
   }
   soup.triangles.resize(F);
-  const long long* pf = f.data();
-  for (std::size_t t = 0; t < F; ++t) {
-    for (int k = 0; k < 3; ++k) {
-      const long long index = pf[3 * t + k];
-      if (index < 0 || std::size_t(index) >= V)
-        throw Input_error("faces", "row " + std::to_string(t) + ": vertex index " + std::to_string(index) +
-                                     " out of range, the mesh has " + std::to_string(V) + " vertices");
-      soup.triangles[t][k] = std::size_t(index);
+  // int32 and int64 arrays are read in place; other integer types through one int64 copy.
+  auto read_faces = [&](const auto* pf) {
+    for (std::size_t t = 0; t < F; ++t) {
+      for (int k = 0; k < 3; ++k) {
+        const long long index = static_cast<long long>(pf[3 * t + k]);
+        if (index < 0 || std::size_t(index) >= V)
+          throw Input_error("faces", "row " + std::to_string(t) + ": vertex index " + std::to_string(index) +
+                                       " out of range, the mesh has " + std::to_string(V) + " vertices");
+        soup.triangles[t][k] = std::size_t(index);
+      }
+      const auto& tri = soup.triangles[t];
+      if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
+        throw Input_error("faces", "row " + std::to_string(t) + ": a vertex index is repeated, expected three "
+                                     "distinct vertices per face");
     }
-    const auto& tri = soup.triangles[t];
-    if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2])
-      throw Input_error("faces", "row " + std::to_string(t) + ": a vertex index is repeated, expected three distinct "
-                                   "vertices per face");
+  };
+  if (faces.dtype().kind() == 'i' && faces.dtype().itemsize() == 4) {
+    const auto f = py::array_t<std::int32_t, py::array::c_style | py::array::forcecast>::ensure(faces);
+    if (!f) throw py::error_already_set();
+    read_faces(f.data());
+  } else {
+    const auto f = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(faces);
+    if (!f) throw py::error_already_set();
+    read_faces(f.data());
   }
   Mesh_read_report report;
   return internal::triangle_soup_to_mesh("faces", soup, report);

@@ -484,12 +484,13 @@ PYBIND11_MODULE(_sml, m)
     }, "(V, 3) float64, recentred (add origin for the file's coordinates)")
     .def_property_readonly("faces", [](const Py_scene& s) {
       const Mesh& mesh = s.scene->mesh;
-      std::vector<std::int64_t> f;
+      std::vector<std::int32_t> f;  // a Surface_mesh's indices are 32-bit
       f.reserve(3 * mesh.number_of_faces());
       const Triangle_arrays arrays = make_triangle_arrays(mesh);
-      for (const auto& t : arrays.triangles) f.insert(f.end(), {t[0], t[1], t[2]});
+      for (const auto& t : arrays.triangles)
+        f.insert(f.end(), {std::int32_t(t[0]), std::int32_t(t[1]), std::int32_t(t[2])});
       return to_numpy(std::move(f), {py::ssize_t(mesh.number_of_faces()), 3});
-    }, "(F, 3) int64 vertex indices; face i is face i of the file")
+    }, "(F, 3) int32 vertex indices; face i is face i of the file")
     .def_property("classes", [](const Py_scene& s) { return s.scene->classes; },
                   [](Py_scene& s, py::object c) { s.scene->classes = classes_from_python(c); },
                   "list of ClassInfo (a copy; assign a list to change them)")

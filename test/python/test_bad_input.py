@@ -144,3 +144,11 @@ def test_bad_scene_and_nothing_written(street, tmp_path):
         sml.label_scene(scene, out=str(out), likelihoods=bad)
     assert sorted(p.name for p in out.iterdir()) == ["labels.txt"]
     assert (out / "labels.txt").read_text() == "old\n"
+
+
+def test_repeated_vertex_in_a_face(inputs):
+    scene, arrays = inputs
+    faces = scene.faces.copy()
+    faces[4, 2] = faces[4, 0]
+    with pytest.raises(sml.InputError, match=re.escape("faces: row 4: a vertex index is repeated")):
+        label(scene, faces=faces, likelihoods=arrays)

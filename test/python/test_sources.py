@@ -17,7 +17,7 @@ def street_scene(street):
 def test_read_scene_arrays(street_scene):
     scene, arrays = street_scene
     assert scene.vertices.dtype == np.float64 and scene.vertices.shape[1] == 3
-    assert scene.faces.dtype == np.int64 and scene.faces.shape == (scene.num_faces, 3)
+    assert scene.faces.dtype == np.int32 and scene.faces.shape == (scene.num_faces, 3)
     assert scene.faces.min() >= 0 and scene.faces.max() < len(scene.vertices)
     assert [c.name for c in scene.classes][:2] == ["ground", "wall"]
     assert len(scene.views) == 3 and scene.views[0].camera.width == 160
@@ -52,7 +52,7 @@ def test_views_as_dicts_and_classes_as_names(street_scene):
         views.append({"model": v.camera.model, "width": v.camera.width, "height": v.camera.height,
                       "params": list(v.camera.params), "R": v.pose.R, "t": v.pose.t, "name": v.name})
     classes = [{"name": c.name, "rgb": c.rgb, "orientation": c.orientation} for c in scene.classes]
-    r = sml.label(scene.vertices, scene.faces, views, classes, likelihoods=arrays)
+    r = sml.label(scene.vertices, scene.faces.astype(np.int64), views, classes, likelihoods=arrays)
     assert r.labels.tobytes() == reference.labels.tobytes()
 
 
