@@ -73,7 +73,7 @@ def test_progress_true_prints_without_tqdm(bigger, capsys):
 
 
 def test_ctrl_c_interrupts_a_long_run(bigger, tmp_path):
-    # A slow source (0.4 s per view, 40 views: 16 s uninterrupted); SIGINT after 0.5 s.
+    # A slow source (0.4 s per view, 40 views: 8 s on 2 workers); SIGINT 0.3 s after the first view is asked for.
     scene_dir = scene_dir_of(bigger)
     script = textwrap.dedent(f"""
         import os, signal, sys, threading, time
@@ -82,16 +82,24 @@ def test_ctrl_c_interrupts_a_long_run(bigger, tmp_path):
         scene = sml.read_scene({str(scene_dir)!r})
         arrays = [np.load(v.likelihood_path) for v in scene.views]
         views = scene.views * 10
+        calls = []
         def slow(i):
+            calls.append(i)
             time.sleep(0.4)
             return arrays[i % len(arrays)]
-        threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        scene.views = views
+        # The signal comes once the labeling runs (the first view was asked for).
+        def interrupt():
+            while not calls:
+                time.sleep(0.01)
+            time.sleep(0.3)
+            os.kill(os.getpid(), signal.SIGINT)
+        threading.Thread(target=interrupt, daemon=True).start()
         start = time.perf_counter()
         try:
-            scene.views = views
             sml.label_scene(scene, out={str(tmp_path / 'out')!r}, likelihoods=slow, threads=2)
         except KeyboardInterrupt:
-            print("interrupted after", time.perf_counter() - start)
+            print("views asked", len(calls), "interrupted after", time.perf_counter() - start)
             sys.exit(0)
         print("not interrupted")
         sys.exit(1)
@@ -99,8 +107,11 @@ def test_ctrl_c_interrupts_a_long_run(bigger, tmp_path):
     p = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60,
                        env=dict(os.environ))
     assert p.returncode == 0, p.stdout + p.stderr
-    elapsed = float(p.stdout.split()[-1])
-    assert elapsed < 4.0, p.stdout
+    print(p.stdout)
+    words = p.stdout.split()
+    elapsed, asked = float(words[-1]), int(words[2])
+    # 40 views of 0.4 s on 2 workers would take 8 s; interrupted, a few views were asked for.
+    assert elapsed < 4.0 and 1 <= asked < 40, p.stdout
     # Nothing was written (the outputs appear together or not at all).
     assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
