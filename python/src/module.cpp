@@ -364,6 +364,7 @@ PYBIND11_MODULE(_sml, m)
   static py::exception<Input_error> input_error(m, "InputError", PyExc_ValueError);
   input_error.doc() = "Bad input: names the file, array or field, and what was expected (sml::Input_error).";
   static py::exception<Output_error> output_error(m, "OutputError", PyExc_OSError);
+  output_error.doc() = "An output could not be written (sml::Output_error): names the file and why.";
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
