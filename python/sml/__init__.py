@@ -74,7 +74,7 @@ class _Tqdm_progress:
                 self._bar.close()
                 self._bar = None
         elif stage != "sweep":
-            self._tqdm.write(f"[sml] {stage} done")
+            self._tqdm.write(f"[sml] {stage} done", file=_sys.stderr)
 
 
 def _progress_of(options):

@@ -68,8 +68,8 @@ def test_progress_reports_the_stages(bigger):
 def test_progress_true_prints_without_tqdm(bigger, capsys):
     scene, arrays = bigger
     sml.label(scene.vertices, scene.faces, scene.views, scene.classes, likelihoods=arrays, progress=True)
-    err = capsys.readouterr().err
-    assert "fine solve" in err
+    captured = capsys.readouterr()  # stderr without tqdm; tqdm.write prints to stdout
+    assert "fine solve" in captured.err + captured.out
 
 
 def test_ctrl_c_interrupts_a_long_run(bigger, tmp_path):
