@@ -16,6 +16,7 @@
 #include <sml/mrf/mesh_potts_graph.h>
 #include <sml/mrf/potts_solver.h>
 #include <sml/priors/prior_registry.h>
+#include <sml/segmentation.h>
 #include <sml/synth/synthesize.h>
 #include <sml/visibility.h>
 
@@ -188,16 +189,24 @@ Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py
 }
 
 Result label_scene_py(py::object scene_or_path, py::object out, py::object likelihoods, py::object cameras,
-                      py::object classes_file, py::kwargs kwargs)
+                      py::object classes_file, py::object images, py::object segmentation_model, py::object class_map,
+                      py::kwargs kwargs)
 {
   const auto start = std::chrono::steady_clock::now();
+  // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
+  if (!images.is_none() && !likelihoods.is_none())
+    throw Input_error("images", "give either images= (scores from the photos) or likelihoods=, not both");
+  if (images.is_none() && (!segmentation_model.is_none() || !class_map.is_none()))
+    throw Input_error(segmentation_model.is_none() ? "class_map" : "segmentation_model",
+                      "needs images= (the photos the network reads)");
+  const bool from_photos = !images.is_none();
   std::shared_ptr<const Scene> scene;
   std::filesystem::path used_classes_file;
   if (py::isinstance<Py_scene>(scene_or_path)) {
     scene = scene_or_path.cast<Py_scene&>().scene;
     used_classes_file = scene->root / "classes.txt";
   } else {
-    const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none(), true);
+    const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none() && !from_photos, true);
     const auto path = scene_or_path.cast<std::filesystem::path>();
     used_classes_file = r.classes_file.empty() ? path / "classes.txt" : r.classes_file;
     py::gil_scoped_release release;
@@ -209,9 +218,22 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
   Labeling_options o;
   int threads = 0;
   apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
-  o.data.likelihoods =
-    likelihood_source_from_python(likelihoods, scene->views.size(), int(classes.size()), cancel);
-  check_views_have_scores(scene->views, o.data.likelihoods);
+  if (from_photos) {
+    const std::string name =
+      segmentation_model.is_none() ? std::string(default_segmentation_model) : py::str(segmentation_model).cast<std::string>();
+    const std::filesystem::path map =
+      class_map.is_none() ? std::filesystem::path() : class_map.cast<std::filesystem::path>();
+    std::shared_ptr<const Segmentation_model> model;
+    {
+      py::gil_scoped_release release;
+      model = std::make_shared<const Segmentation_model>(find_segmentation_model(name), map, classes);
+    }
+    o.data.likelihoods = std::make_shared<const Network_likelihood_source>(model, images.cast<std::filesystem::path>());
+  } else {
+    o.data.likelihoods =
+      likelihood_source_from_python(likelihoods, scene->views.size(), int(classes.size()), cancel);
+    check_views_have_scores(scene->views, o.data.likelihoods);
+  }
   if (o.histograms_from == Histogram_source::ground_truth && scene->gt_faces.empty())
     throw Input_error(scene->root / "gt_faces.txt", "histograms_from='gt' needs this file");
   const std::optional<std::filesystem::path> out_dir =
@@ -542,7 +564,13 @@ PYBIND11_MODULE(_sml, m)
 
   m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),
-        "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, **options) -> Result\n\n"
+        py::arg("images") = py::none(), py::arg("segmentation_model") = py::none(), py::arg("class_map") = py::none(),
+        "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, images=None, "
+        "segmentation_model=None, class_map=None, **options) -> Result\n\n"
+        "images: the photos' folder (`sml label --images`): the segmentation network (segmentation_model, a model "
+        "name or model.json; default the shipped default model) makes each view's scores in memory, mapped to the "
+        "scene's classes by class_map (default: the map beside the model for these classes); no likelihood file is "
+        "read.\n"
         "What `sml label --scene SCENE --out OUT` does: scene is a folder or an sml.Scene; with out, writes "
         "labeled.ply, labeled.obj/.mtl, labels.txt and report.json there, all or none (the same files and labels "
         "as the program). Options as sml.label; orientation={'wall': 'horizontal'} overrides classes.txt.");
