@@ -10,6 +10,18 @@
 /// Normalising per facet only adds a per-facet constant to the paper's
 /// \f$-\log S_f(l)\f$ (it does not change the minimiser) and keeps the
 /// costs bounded; \f$\varepsilon\f$ floors classes that no pixel supports.
+///
+/// The sums are in double, per view and over views: any finite float32 score
+/// (up to 3.4e38, down to subnormals) times any pixel count and sub-pixel area
+/// sums without overflow or underflow, so multiplying every score of every
+/// view by a power of two \f$2^k\f$ (between about 1e-30 and 1e38, as long as
+/// the scaled scores are finite normal floats) multiplies every
+/// \f$S_f(l)\f$ by exactly \f$2^k\f$ and leaves the costs, posteriors and labels
+/// bit for bit the same; another factor changes the stored scores by the
+/// rounding of float32 (a relative 6e-8), and the results by no more. No scale
+/// is refused. Scores are not normalised per pixel (they need not sum to one):
+/// a view whose scores are all scaled by s weighs s times more against the
+/// other views in \f$S_f\f$, as the formula says.
 
 #include <sml/io/likelihood_io.h>
 #include <sml/likelihood_source.h>

@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <mutex>
 
@@ -48,9 +49,69 @@ struct View_contribution
   std::size_t view = 0;
   View_coverage coverage;
   std::vector<std::uint32_t> faces;
-  std::vector<float> mass;   // faces.size() x C
+  std::vector<double> mass;  // faces.size() x C
   std::vector<float> area;   // faces.size()
 };
+
+/// Adds `weight * score(x, y, c)` to `out[c]` for every class, with the
+/// conventions of Likelihood_image::accumulate but in double (uint8 scores
+/// as their byte values: the caller divides by 255). A float32 score
+/// times a pixel count (< 2^62) times an area stays far inside the range of a
+/// double (about 1e308; the largest float is 3.4e38), and a float's smallest
+/// subnormal (1.4e-45) times the smallest sub-pixel area is still a normal
+/// double: every finite score file sums without overflow or underflow, so
+/// scaling every score by a power of two scales every sum by exactly that
+/// factor, and the per-facet normalisation then gives the same bits (a factor
+/// that is not a power of two changes the scores themselves, by the rounding
+/// of float32, and the sums by the same relative amount). Float sums, as
+/// before, overflowed to infinity from about 1e38 / pixels per facet.
+inline void add_scores(const Likelihood_image& image, const std::uint8_t* bytes, int x, int y, double weight,
+                       double* out)
+{
+  const int C = image.num_classes();
+  const std::size_t p = std::size_t(y) * std::size_t(image.width()) + std::size_t(x);
+  switch (image.storage()) {
+  case Likelihood_image::Storage::float32: {
+    const std::uint8_t* src = bytes + p * C * 4;
+    for (int c = 0; c < C; ++c) {
+      float v;
+      std::memcpy(&v, src + 4 * c, 4);
+      out[c] += weight * double(v);
+    }
+    return;
+  }
+  case Likelihood_image::Storage::float16: {
+    const std::uint8_t* src = bytes + p * C * 2;
+    for (int c = 0; c < C; ++c) {
+      std::uint16_t h;
+      std::memcpy(&h, src + 2 * c, 2);
+      out[c] += weight * double(internal::half_to_float(h));
+    }
+    return;
+  }
+  case Likelihood_image::Storage::uint8: {
+    // The byte values themselves: whole pixels then sum to integers, exact,
+    // so equal evidence stays equal; the view's sums are divided by 255 at
+    // its end (accumulate_view).
+    const std::uint8_t* src = bytes + p * C;
+    for (int c = 0; c < C; ++c) out[c] += weight * double(src[c]);
+    return;
+  }
+  case Likelihood_image::Storage::hard_labels: {
+    const int label = bytes[p];
+    if (label == 255) return;
+    const double confidence = double(image.hard_confidence);
+    if (C == 1) {
+      out[0] += weight * confidence;
+      return;
+    }
+    const double other = weight * ((1.0 - confidence) / double(C - 1));
+    for (int c = 0; c < C; ++c) out[c] += other;
+    out[label] += weight * confidence - other;
+    return;
+  }
+  }
+}
 
 /// A per-face slot index, reused across the views one token handles; reset
 /// through the list of touched faces, so its cost is O(visible faces) per view.
@@ -63,13 +124,13 @@ struct Slot_map
 void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer, int C, Slot_map& slots,
                      View_contribution& out)
 {
-  std::vector<float> values(C);
+  const std::uint8_t* bytes = image.bytes().data();
   auto slot_of = [&](std::uint32_t f) -> std::int32_t {
     std::int32_t& s = slots.slot[f];
     if (s < 0) {
       s = static_cast<std::int32_t>(out.faces.size());
       out.faces.push_back(f);
-      out.mass.resize(out.mass.size() + C, 0.f);
+      out.mass.resize(out.mass.size() + C, 0.0);
       out.area.push_back(0.f);
     }
     return s;
@@ -82,15 +143,17 @@ void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer
       if (f < 0) continue;
       ++covered;
       const std::int32_t s = slot_of(static_cast<std::uint32_t>(f));
-      image.accumulate(x, y, 1.f, out.mass.data() + std::size_t(s) * C);
+      add_scores(image, bytes, x, y, 1.0, out.mass.data() + std::size_t(s) * C);
       out.area[s] += 1.f;
     }
   }
   for (const Subpixel_face& sp : buffer.subpixel_faces) {
     const std::int32_t s = slot_of(sp.face);
-    image.accumulate(sp.x, sp.y, sp.area, out.mass.data() + std::size_t(s) * C);
+    add_scores(image, bytes, sp.x, sp.y, double(sp.area), out.mass.data() + std::size_t(s) * C);
     out.area[s] += sp.area;
   }
+  if (image.storage() == Likelihood_image::Storage::uint8)
+    for (double& m : out.mass) m /= 255.0;
   for (std::uint32_t f : out.faces) slots.slot[f] = -1;
   out.coverage.covered_pixels = covered;
   out.coverage.visible_faces = out.faces.size();
@@ -173,7 +236,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
         for (std::size_t i = 0; i < c->faces.size(); ++i) {
           const std::size_t f = c->faces[i];
           double* dst = ev.mass.data() + f * C;
-          const float* src = c->mass.data() + i * C;
+          const double* src = c->mass.data() + i * C;
           for (int l = 0; l < C; ++l) dst[l] += src[l];
           ev.seen_area[f] += c->area[i];
         }
