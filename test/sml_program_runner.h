@@ -44,14 +44,22 @@ inline Run_result run_sml(const std::string& arguments, const std::filesystem::p
 inline std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 /// Temporaries left below `dir`: Atomic_output_file's hidden siblings
-/// ".<stem>.tmp<pid>_<n><ext>" and Staged_output_folder's ".sml-staging-<pid>-<n>".
+/// ".<stem>.tmp<pid>_<n><ext>", Staged_output_folder's ".sml-staging-*" (plain
+/// layout) and ".sml-tmp-*", and any set in ".sml-sets" but the current one.
 inline std::vector<std::string> temporary_files(const std::filesystem::path& dir)
 {
   std::vector<std::string> found;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
-    if (name.find(".tmp") != std::string::npos || name.rfind(".sml-staging", 0) == 0)
+    if (name.find(".tmp") != std::string::npos || name.rfind(".sml-staging", 0) == 0 ||
+        name.rfind(".sml-tmp-", 0) == 0)
       found.push_back(entry.path().string());
+    if (entry.path().parent_path().filename() == ".sml-sets") {
+      std::error_code ec;
+      const std::string current =
+        std::filesystem::read_symlink(entry.path().parent_path().parent_path() / ".sml-current", ec).filename().string();
+      if (name != ".lock" && name != current && name != current + ".lock") found.push_back(entry.path().string());
+    }
   }
   return found;
 }

@@ -238,6 +238,7 @@ Run add_label_command(CLI::App& app)
     solver_progress->finish();
     // All outputs or none: written into a staging folder, moved into --out at the end.
     Staged_output_folder staged(a->out);
+    staged.also_replaces({"overlays"});  // an older run's overlays go when this one writes none
     write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, result.labels, scene.classes,
                       result.posteriors);
     write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, result.labels, scene.classes);

@@ -20,7 +20,9 @@ Run add_synth_command(CLI::App& app)
     const synth::Synth_options o = a->options();
     make_output_dir(a->out);
     // The whole scene or nothing: written into a staging folder, moved into --out at the end.
-    Staged_output_folder staged(a->out);
+    // Plain files and folders (not links into a versioned set): a scene is an input that
+    // other commands write into (segment's likelihoods/) and users copy and archive.
+    Staged_output_folder staged(a->out, Output_layout::plain);
     const synth::Synth_summary s = synth::synthesize_scene(o, staged.staging());
     log("synthesized " + std::string(synth::preset_name(o.preset)) + ": " + std::to_string(s.faces) + " faces, " +
         std::to_string(s.views) + " views in " + std::to_string(clock.seconds()) + " s; argmax face accuracy " +

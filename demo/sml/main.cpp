@@ -2,6 +2,7 @@
 // sml: semantic mesh labeling from calibrated images and their 2D segmentations.
 #include "command.h"
 #include "json_config.h"
+#include "signal_handling.h"
 #include "number_checks.h"
 
 #include <sml/atomic_file.h>
@@ -50,6 +51,7 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& json)
 int main(int argc, char** argv)
 {
   using namespace sml::cli;
+  install_signal_handling();  // first: before any thread starts
   CLI::App app{"sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)", "sml"};
   app.set_version_flag("--version", std::string("sml ") + SML_VERSION);
   app.require_subcommand(1);

@@ -406,12 +406,24 @@ TEST(Memory_limit, JobOverTheBoundFailsEarlyWithExitCode5)
 // Outputs are a set (tests Output_set.*): when one of them cannot be put in
 // place, none is, and an older run's files stay as they were.
 
-/// Every entry directly in `dir`, sorted, for "no staging folder left" checks.
+/// Every entry directly in `dir`, sorted, for "no staging folder left" checks;
+/// not sml's .sml-current and .sml-sets, which must hold the current set only.
 std::vector<std::string> entries_in(const fs::path& dir)
 {
   std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != ".sml-current" && name != ".sml-sets") names.push_back(name);
+  }
   std::sort(names.begin(), names.end());
+  if (fs::is_directory(dir / ".sml-sets")) {
+    std::error_code ec;
+    const std::string current = fs::read_symlink(dir / ".sml-current", ec).filename().string();
+    for (const auto& e : fs::directory_iterator(dir / ".sml-sets")) {
+      const std::string name = e.path().filename().string();
+      EXPECT_TRUE(name == ".lock" || name == current || name == current + ".lock") << "left in .sml-sets: " << name;
+    }
+  }
   return names;
 }
 
