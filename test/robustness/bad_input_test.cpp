@@ -235,7 +235,7 @@ const std::vector<Bad_input>& bad_inputs()
        const cv::Mat labels(120, 160, CV_16UC1, cv::Scalar(2));
        ASSERT_TRUE(cv::imwrite((s / "likelihoods" / "view_000.png").string(), labels));
      },
-     3, {"view_000.png", "16 bits"}},
+     3, {"view_000.png", "found a 16-bit grey PNG"}},
     {"likelihood_png_undecodable",
      [](const fs::path& s, fs::path&) {
        fs::remove(s / "likelihoods" / "view_000.npy");
