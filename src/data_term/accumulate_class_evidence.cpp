@@ -30,10 +30,21 @@ Camera camera_for_image(const View& view, int width, int height, const std::file
 {
   const Camera& cam = view.camera;
   if (width == cam.width && height == cam.height) return cam;
-  const double sx = double(width) / cam.width, sy = double(height) / cam.height;
-  // A uniform factor, up to the rounding of an odd size to whole pixels.
-  const double tol = 1.0 / std::min(width, height) + 1e-9;
-  if (std::abs(sx - sy) > tol * std::max(sx, sy))
+  // A uniform factor s, both sides rounded to whole pixels the same way: both
+  // down (floor, as PyTorch's interpolate), both up (ceil, as pyrDown) or both
+  // to the nearest. Rounding one side down and the other up would let a map
+  // one pixel off the camera's aspect (320x241 for 640x480) through.
+  const double W = cam.width, H = cam.height, w = width, h = height;
+  // The factors s each rounding allows are intervals, half-open for floor and
+  // ceil (strict <), closed for the nearest; the map fits when they meet.
+  const auto meet = [](double lo1, double hi1, double lo2, double hi2, bool closed) {
+    const double lo = std::max(lo1, lo2), hi = std::min(hi1, hi2);
+    return closed ? lo <= hi * (1.0 + 1e-12) : lo < hi;
+  };
+  const bool uniform = meet(w / W, (w + 1) / W, h / H, (h + 1) / H, false) ||                 // floor
+                       meet((w - 1) / W, w / W, (h - 1) / H, h / H, false) ||                 // ceil
+                       meet((w - 0.5) / W, (w + 0.5) / W, (h - 0.5) / H, (h + 0.5) / H, true);  // nearest
+  if (!uniform)
     throw Input_error(file, "image is " + std::to_string(width) + "x" + std::to_string(height) +
                                 " but camera " + std::to_string(cam.id) + " is " + std::to_string(cam.width) + "x" +
                                 std::to_string(cam.height) + "; expected the same size or a uniform scaling of it");

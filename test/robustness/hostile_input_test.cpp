@@ -122,6 +122,17 @@ const std::vector<Hostile_input>& hostile_inputs()
        fs::create_symlink("no_such_file.npy", likelihood(s, 0));
      },
      "", 3, {"view_000.npy", "is a symbolic link to nothing"}},
+    // 9. A likelihood map one pixel off the camera's aspect: no common factor rounds to both sides.
+    {"likelihood_map_off_the_aspect",
+     [](const fs::path& s) {
+       write_file(likelihood(s, 0), make_npy("<f4", "(121, 160, 4)", float_bytes(uniform_scores(121, 160, 4))));
+     },
+     "", 3, {"view_000.npy", "image is 160x121 but camera 1 is 160x120", "uniform scaling"}},
+    {"likelihood_map_half_size_off_by_one",
+     [](const fs::path& s) {
+       write_file(likelihood(s, 1), make_npy("<f4", "(61, 79, 4)", float_bytes(uniform_scores(61, 79, 4))));
+     },
+     "", 3, {"view_001.npy", "image is 79x61 but camera 2 is 160x120"}},
     // 6. A vertex beyond any scene (its square or the extent would overflow).
     {"mesh_vertex_at_max_double",
      [](const fs::path& s) {
@@ -350,6 +361,28 @@ TEST(Odd_input_second_round, EvaluationWithOnlyVoidPixelsIsNull)
   EXPECT_TRUE(e["face_accuracy"].is_null());
   for (const auto& v : e["views"]) EXPECT_TRUE(v["pixel_accuracy"].is_null());
   EXPECT_NE(read_file(dir / "out" / "evaluation.txt").find("pixel accuracy -"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+} // namespace
+
+namespace {
+
+TEST(Odd_input_second_round, MapsRoundedFromOneFactorAreAccepted)
+{
+  // A third of 160x120 is 53.3x40: 53x40 (rounded down, or to the nearest) and 54x40 (up) are that scaling.
+  const fs::path dir = sml_test::scratch_root() / "hostile_rounded_maps";
+  sml_test::copy_base_scene(dir / "scene");
+  sml_test::write_file(likelihood(dir / "scene", 0), sml_test::make_npy("<f4", "(40, 53, 4)",
+                                                                        sml_test::float_bytes(sml_test::uniform_scores(40, 53, 4))));
+  sml_test::write_file(likelihood(dir / "scene", 1), sml_test::make_npy("<f4", "(40, 54, 4)",
+                                                                        sml_test::float_bytes(sml_test::uniform_scores(40, 54, 4))));
+  sml_test::Run_result r;
+  labels_of(dir / "scene", dir, &r);
+  const nlohmann::json report = nlohmann::json::parse(sml_test::read_file(dir / "out" / "report.json"));
+  for (const auto& v : report["result"]["views"]) EXPECT_TRUE(v["used"].get<bool>());
+  EXPECT_EQ(report["result"]["views"][0]["width"], 53);
+  EXPECT_EQ(report["result"]["views"][1]["width"], 54);
   fs::remove_all(dir);
 }
 
