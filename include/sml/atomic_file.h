@@ -45,7 +45,8 @@ enum class Output_layout
   /// rename(2); each output name is a stable link `DIR/NAME -> .sml-current/NAME`.
   /// At every instant every name resolves into exactly one run's complete set
   /// (a name the current set lacks dangles: it is absent). For `label`,
-  /// `evaluate` and `segment`.
+  /// `evaluate` and `segment`. On a file system without symbolic links (FAT,
+  /// some network shares) commit() falls back to the plain layout's renames.
   linked,
   /// The staged entries are renamed into `DIR` one by one (plain files and
   /// folders, no links). A SIGKILL or power loss between two of these renames

@@ -509,7 +509,18 @@ void Staged_output_folder::commit()
 
   Registry& reg = registry();
   std::lock_guard<std::mutex> guard(reg.mutex);  // a signal waits for the commit to end
-  if (m_layout == Output_layout::plain) {
+  // A file system without symbolic links (FAT, some network shares): the plain layout's renames.
+  bool plain = m_layout == Output_layout::plain;
+  if (!plain) {
+    const fs::path probe = m_folder / (tmp_prefix + m_run + "-probe");
+    if (::symlink("probe", probe.c_str()) != 0) {
+      const int e = errno;
+      plain = e == EPERM || e == EOPNOTSUPP || e == ENOTSUP || e == ENOSYS;
+      if (!plain) throw Output_error(m_folder.string() + ": cannot make a link in it (" + errno_text(e) + ")");
+    }
+    ::unlink(probe.c_str());
+  }
+  if (plain) {
     for (const std::string& name : names) {
       const fs::path target = m_folder / name;
       std::error_code ec;
@@ -587,9 +598,10 @@ void Staged_output_folder::commit()
   // keeps its lock file, which the commit that replaces it removes.
   const auto it = reg.staged.find(this);
   if (it != reg.staged.end()) {
-    if (m_layout == Output_layout::plain) {
+    if (plain) {
       remove_quietly(m_staging);
       ::unlink(m_lock_path.c_str());
+      if (m_layout == Output_layout::linked) ::rmdir((m_folder / sets_name).c_str());
     }
     ::close(m_lock_fd);
     reg.staged.erase(it);

@@ -294,7 +294,8 @@ TEST_F(Staged_output_folder_test, AbandonRemovesThisProcesssStagingAndTemporarie
 
 // The property the layout exists for, under SIGKILL at many points: a child
 // commits sets A and B in turn as fast as it can (A: labels.txt, report.json,
-// views/; B: labels.txt, report.json, extra.txt; the folder starts with an older
+// views/, a0..a5; B: labels.txt, report.json, extra.txt, b0..b5: six links made
+// and six removed by each commit; the folder starts with an older
 // sml's plain files), and is killed after a varying delay. After each kill every
 // name resolves into the current set, the names that resolve are exactly that
 // set's, and labels.txt and report.json (in both sets) are present. The next
@@ -302,7 +303,7 @@ TEST_F(Staged_output_folder_test, AbandonRemovesThisProcesssStagingAndTemporarie
 TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneCompleteSet)
 {
   std::mt19937 random(16);
-  int kills_mid_commit = 0;
+  int kills_mid_commit = 0, kills_mid_writing = 0;
   const int trials = 200;
   for (int trial = 0; trial < trials; ++trial) {
     if (trial % 25 == 0) {  // an older sml's outputs, in the way of the first switch
@@ -317,6 +318,7 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
         sml::Staged_output_folder staged(out());
         write_file(staged.path("labels.txt"), run);
         write_file(staged.path("report.json"), run);
+        for (int i = 0; i < 6; ++i) write_file(staged.path((k % 2 ? "b" : "a") + std::to_string(i)), run);
         if (k % 2) {
           write_file(staged.path("extra.txt"), run);
         } else {
@@ -331,9 +333,12 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
     int status = 0;
     ASSERT_EQ(::waitpid(child, &status, 0), child);
     ASSERT_TRUE(WIFSIGNALED(status));
-    bool leftovers = false;
-    for (const std::string& n : entries(out())) leftovers |= n.rfind(".sml-tmp-", 0) == 0;
-    kills_mid_commit += leftovers || set_folders(out()).size() > 1;
+    bool in_commit = false;
+    for (const std::string& n : entries(out())) in_commit |= n.rfind(".sml-tmp-", 0) == 0;
+    for (const std::string& n : set_folders(out())) in_commit |= n.find("~bridge") != std::string::npos;
+    for (const std::string& n : visible(out())) in_commit |= !fs::exists(out() / n);  // a link made before the switch, or one not yet removed after it
+    kills_mid_commit += in_commit;
+    kills_mid_writing += !in_commit && set_folders(out()).size() > 1;
 
     const std::string run = read_file(out() / "labels.txt");
     ASSERT_FALSE(run.empty()) << "labels.txt absent after kill " << trial;
@@ -343,9 +348,11 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
       expected.insert("views");
     } else if (run[0] == 'B') {
       expected.insert("extra.txt");
+      for (int i = 0; i < 6; ++i) expected.insert("b" + std::to_string(i));
       EXPECT_EQ(read_file(out() / "extra.txt"), run);
     } else {
       expected.insert("views");
+      for (int i = 0; i < 6; ++i) expected.insert("a" + std::to_string(i));
       EXPECT_EQ(read_file(out() / "views" / "v1.png"), run);
     }
     std::set<std::string> resolving;
@@ -359,8 +366,8 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
   EXPECT_EQ(set_folders(out()).size(), 1u);
   EXPECT_EQ(entries(out() / ".sml-sets").size(), 3u);
   for (const std::string& n : entries(out())) EXPECT_EQ(n.rfind(".sml-tmp-", 0), std::string::npos) << n;
-  std::cout << "[ figures  ] " << trials << " kills, " << kills_mid_commit
-            << " of them left a staged set or a commit's temporary link\n";
+  std::cout << "[ figures  ] " << trials << " kills: " << kills_mid_writing << " left a second set (being written, or the old one not yet removed), "
+            << kills_mid_commit << " in a commit (a temporary link, a bridge set or a dangling link left)\n";
 }
 
 } // namespace
