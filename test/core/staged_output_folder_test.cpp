@@ -179,6 +179,21 @@ TEST_F(Staged_output_folder_test, AFileAndAFolderNeverReplaceEachOtherAndNothing
     EXPECT_THROW(staged.commit(), sml::Output_error);
   }
   EXPECT_EQ(entries(m_dir / "fresh"), std::set<std::string>{"labels.txt"});
+
+  // sml's link to the current set is not a link: refused, nothing made.
+  write_file(m_dir / "odd" / ".sml-current", "a file");
+  {
+    sml::Staged_output_folder staged(m_dir / "odd");
+    write_file(staged.path("labels.txt"), "B");
+    try {
+      staged.commit();
+      ADD_FAILURE() << "a file named .sml-current was replaced";
+    } catch (const sml::Output_error& e) {
+      EXPECT_NE(std::string(e.what()).find(".sml-current: is not sml's link to the current set"), std::string::npos)
+        << e.what();
+    }
+  }
+  EXPECT_EQ(entries(m_dir / "odd"), std::set<std::string>{".sml-current"});
 }
 
 TEST_F(Staged_output_folder_test, WithoutCommitTheFolderKeepsItsSet)
