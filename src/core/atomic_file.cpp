@@ -322,15 +322,28 @@ Atomic_output_file::~Atomic_output_file()
 
 void Atomic_output_file::commit()
 {
-  m_stream.flush();
-  const bool good = static_cast<bool>(m_stream);
+  // The stream keeps no reason for a failure; the write(2) or close(2) that
+  // failed left it in errno (a full disk, a file size limit, an I/O error).
+  // A write that failed earlier, while the caller streamed, was the last
+  // system call to set it.
+  int e = m_stream ? 0 : errno;
+  if (m_stream) {
+    errno = 0;
+    m_stream.flush();
+    if (!m_stream) e = errno;
+  }
+  bool good = static_cast<bool>(m_stream);
   m_stream.close();
+  if (good && !m_stream) {
+    good = false;
+    e = errno;
+  }
   std::error_code ec;
   if (!good) {
     std::filesystem::remove(m_tmp, ec);
     internal::forget_temporary(m_tmp);
     m_committed = true;
-    throw Output_error(m_path.string() + ": write failed");
+    throw Output_error(m_path.string() + ": write failed" + (e != 0 ? std::string(" (") + std::strerror(e) + ")" : ""));
   }
   std::filesystem::rename(m_tmp, m_path, ec);
   m_committed = true;
