@@ -133,6 +133,12 @@ const std::vector<Hostile_input>& hostile_inputs()
        write_file(likelihood(s, 1), make_npy("<f4", "(61, 79, 4)", float_bytes(uniform_scores(61, 79, 4))));
      },
      "", 3, {"view_001.npy", "image is 79x61 but camera 2 is 160x120"}},
+    {"gt_image_grey_alpha",
+     [](const fs::path& s) {
+       fs::copy_file(fs::path(SML_TEST_DATA_DIR) / "hostile" / "grey_alpha_160x120.png", s / "gt" / "view_001.png",
+                     fs::copy_options::overwrite_existing);
+     },
+     "", 3, {"gt/view_001.png", "found an 8-bit grey+alpha PNG"}, Command::evaluate},
     // 6. A vertex beyond any scene (its square or the extent would overflow).
     {"mesh_vertex_at_max_double",
      [](const fs::path& s) {
