@@ -8,3 +8,8 @@ foreach(target colmap_text colmap_binary npy classes mesh)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+# Invariance of the visibility stage to unused vertices (issue 16): links the visibility library.
+add_executable(fuzz_unused_vertices fuzz_unused_vertices.cpp)
+target_link_libraries(fuzz_unused_vertices PRIVATE sml_visibility)
+target_compile_options(fuzz_unused_vertices PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(fuzz_unused_vertices PRIVATE -fsanitize=fuzzer,address,undefined)
