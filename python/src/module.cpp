@@ -145,18 +145,42 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
   staged.commit();
 }
 
+/// The inputs of label() and data_costs() from their Python arguments: the mesh,
+/// views, classes, the options from the keywords and the likelihood source.
+struct Array_inputs
+{
+  Mesh mesh;
+  std::vector<View> views;
+  std::vector<Class_info> classes;
+  std::shared_ptr<Cancel_flag> cancel = std::make_shared<Cancel_flag>();
+  Labeling_options o;
+  int threads = 0;
+};
+
+Array_inputs array_inputs(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
+                          py::object likelihoods, const py::kwargs& kwargs)
+{
+  Array_inputs in;
+  in.mesh = mesh_from_arrays(vertices, faces);
+  in.views = views_from_python(views_obj);
+  in.classes = classes_from_python(classes_obj);
+  apply_labeling_keywords(in.o, kwargs, in.threads, &in.classes, in.cancel);
+  in.o.data.likelihoods =
+    likelihood_source_from_python(likelihoods, in.views.size(), int(in.classes.size()), in.cancel);
+  check_views_have_scores(in.views, in.o.data.likelihoods);
+  return in;
+}
+
 Result label_arrays(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
                     py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
 {
-  const Mesh mesh = mesh_from_arrays(vertices, faces);
-  const std::vector<View> views = views_from_python(views_obj);
-  std::vector<Class_info> classes = classes_from_python(classes_obj);
-  auto cancel = std::make_shared<Cancel_flag>();
-  Labeling_options o;
-  int threads = 0;
-  apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
-  o.data.likelihoods = likelihood_source_from_python(likelihoods, views.size(), int(classes.size()), cancel);
-  check_views_have_scores(views, o.data.likelihoods);
+  Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
+  const Mesh& mesh = in.mesh;
+  const std::vector<View>& views = in.views;
+  std::vector<Class_info>& classes = in.classes;
+  const std::shared_ptr<Cancel_flag>& cancel = in.cancel;
+  Labeling_options& o = in.o;
+  int& threads = in.threads;
   const std::vector<int> gt = ground_truth_from_python(ground_truth, mesh.number_of_faces(), int(classes.size()));
   if (o.histograms_from == Histogram_source::ground_truth && gt.empty())
     throw Input_error("ground_truth", "histograms_from='gt' needs the ground-truth face labels");
@@ -272,15 +296,13 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
 py::tuple data_costs_py(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
                         py::object likelihoods, py::kwargs kwargs)
 {
-  const Mesh mesh = mesh_from_arrays(vertices, faces);
-  const std::vector<View> views = views_from_python(views_obj);
-  std::vector<Class_info> classes = classes_from_python(classes_obj);
-  auto cancel = std::make_shared<Cancel_flag>();
-  Labeling_options o;
-  int threads = 0;
-  apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
-  o.data.likelihoods = likelihood_source_from_python(likelihoods, views.size(), int(classes.size()), cancel);
-  check_views_have_scores(views, o.data.likelihoods);
+  Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
+  const Mesh& mesh = in.mesh;
+  const std::vector<View>& views = in.views;
+  std::vector<Class_info>& classes = in.classes;
+  const std::shared_ptr<Cancel_flag>& cancel = in.cancel;
+  Labeling_options& o = in.o;
+  int& threads = in.threads;
   std::vector<float> costs, posteriors;
   std::vector<float> seen;
   run_without_gil(
