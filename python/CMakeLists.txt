@@ -8,7 +8,9 @@ pybind11_add_module(sml_python MODULE NO_EXTRAS
   src/module.cpp
   src/convert.cpp
   # report.json's layout, shared with the sml program (no copy of it here).
-  ${PROJECT_SOURCE_DIR}/demo/sml/report_json.cpp)
+  ${PROJECT_SOURCE_DIR}/demo/sml/report_json.cpp
+  # --max-memory's estimate, the program's.
+  ${PROJECT_SOURCE_DIR}/demo/sml/memory_estimate.cpp)
 set_target_properties(sml_python PROPERTIES
   OUTPUT_NAME _sml
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/sml)

@@ -101,6 +101,7 @@ def label(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLik
 def label_scene(scene: Union[str, Scene], *, out: Optional[str] = None, likelihoods: Likelihoods = None,
                 cameras: Optional[str] = None, classes: Optional[str] = None, images: Optional[str] = None,
                 segmentation_model: Optional[str] = None, class_map: Optional[str] = None,
+                max_memory: Union[None, int, str] = None,
                 method: str = ..., prior: str = ..., mu1: Optional[float] = None, mu2: Optional[float] = None,
                 mu3: Optional[float] = None, coarse_smoothness: float = ..., data_epsilon: float = ...,
                 cell_size: Optional[float] = None, cell_fraction: float = ..., azimuth_bins: int = ...,

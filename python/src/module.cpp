@@ -4,6 +4,9 @@
 #include "convert.h"
 #include "option_names.h"  // the program's words of the options
 #include "report_json.h"   // report.json's pieces, shared with the sml program
+#include "memory_estimate.h"  // --max-memory, as the program estimates it
+
+#include <CLI/CLI.hpp>  // parse_memory_size reports with CLI::ValidationError
 
 #include <sml/atomic_file.h>
 #include <sml/data_term.h>
@@ -23,6 +26,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
+
+#include <tbb/info.h>
 
 #include <chrono>
 #include <optional>
@@ -214,7 +219,7 @@ Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py
 
 Result label_scene_py(py::object scene_or_path, py::object out, py::object likelihoods, py::object cameras,
                       py::object classes_file, py::object images, py::object segmentation_model, py::object class_map,
-                      py::kwargs kwargs)
+                      py::object max_memory, py::kwargs kwargs)
 {
   const auto start = std::chrono::steady_clock::now();
   // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
@@ -242,6 +247,27 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
   Labeling_options o;
   int threads = 0;
   apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+  {
+    // `sml label --max-memory`: refuse early a job whose estimated peak exceeds the bound (default 80% of RAM).
+    std::uint64_t limit = cli::default_memory_limit();
+    if (!max_memory.is_none()) {
+      try {
+        limit = py::isinstance<py::int_>(max_memory) ? max_memory.cast<std::uint64_t>()
+                                                     : cli::parse_memory_size(py::str(max_memory).cast<std::string>());
+      } catch (const CLI::Error& e) {
+        throw Input_error("max_memory", e.what());
+      }
+    }
+    const unsigned in_flight = threads > 0 ? unsigned(threads) : unsigned(tbb::info::default_concurrency());
+    const std::uint64_t need = cli::estimate_label_peak_bytes(*scene, in_flight);
+    if (limit > 0 && need > limit) {
+      const std::string message = scene->mesh_path.string() + ": this job needs about " + cli::format_bytes(need) +
+                                  ", more than max_memory " + cli::format_bytes(limit) +
+                                  "; use fewer threads, a smaller mesh or smaller likelihood images, or raise max_memory";
+      PyErr_SetString(PyExc_MemoryError, message.c_str());
+      throw py::error_already_set();
+    }
+  }
   if (from_photos) {
     const std::string name =
       segmentation_model.is_none() ? std::string(default_segmentation_model) : py::str(segmentation_model).cast<std::string>();
@@ -587,8 +613,11 @@ PYBIND11_MODULE(_sml, m)
   m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),
         py::arg("images") = py::none(), py::arg("segmentation_model") = py::none(), py::arg("class_map") = py::none(),
+        py::arg("max_memory") = py::none(),
         "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, images=None, "
-        "segmentation_model=None, class_map=None, **options) -> Result\n\n"
+        "segmentation_model=None, class_map=None, max_memory=None, **options) -> Result\n\n"
+        "max_memory: bytes or '8G', '500M' (`sml label --max-memory`; default 80% of RAM): a job whose estimated peak "
+        "exceeds it raises MemoryError before any work.\n"
         "images: the photos' folder (`sml label --images`): the segmentation network (segmentation_model, a model "
         "name or model.json; default the shipped default model) makes each view's scores in memory, mapped to the "
         "scene's classes by class_map (default: the map beside the model for these classes); no likelihood file is "

@@ -152,3 +152,13 @@ def test_repeated_vertex_in_a_face(inputs):
     faces[4, 2] = faces[4, 0]
     with pytest.raises(sml.InputError, match=re.escape("faces: row 4: a vertex index is repeated")):
         label(scene, faces=faces, likelihoods=arrays)
+
+
+def test_max_memory_refuses_a_job_over_the_bound(street, tmp_path):
+    """label_scene(max_memory=...) is `sml label --max-memory`: refused before any work, nothing written."""
+    with pytest.raises(MemoryError, match=r"this job needs about .* more than max_memory 1 MiB"):
+        sml.label_scene(str(street), out=str(tmp_path / "out"), max_memory="1M")
+    assert not (tmp_path / "out" / "labels.txt").exists()
+    with pytest.raises(sml.InputError, match="max_memory"):
+        sml.label_scene(str(street), max_memory="lots")
+    assert sml.label_scene(str(street), max_memory=8 << 30).labels.shape[0] > 0
