@@ -30,13 +30,14 @@ TEST(ReadScene, TinySceneIsLoadedAndRecentred)
   EXPECT_EQ(scene.mesh_path.filename(), "mesh.ply");
   ASSERT_EQ(scene.mesh.number_of_faces(), 4u);
   ASSERT_EQ(scene.mesh.number_of_vertices(), 6u);
-  // Bounding box x, y in [-1, 1], z in [0, 2]: origin (0, 0, 1).
-  EXPECT_EQ(scene.origin, Eigen::Vector3d(0, 0, 1));
+  // The origin is, per coordinate, the lower middle value of the used vertices, rounded (read_scene):
+  // x and y take -1 and 1 three times each, z 0 four times and 2 twice: origin (-1, 1, 0).
+  EXPECT_EQ(scene.origin, Eigen::Vector3d(-1, 1, 0));
   const Triangle_arrays tris = make_triangle_arrays(scene.mesh);
   // Face 2 of the file is (3, 2, 5): (-1,1,0) (1,1,0) (1,1,2), stored minus the origin.
-  EXPECT_EQ(tris.points[tris.triangles[2][0]], Eigen::Vector3d(-1, 1, -1));
-  EXPECT_EQ(tris.points[tris.triangles[2][1]], Eigen::Vector3d(1, 1, -1));
-  EXPECT_EQ(tris.points[tris.triangles[2][2]], Eigen::Vector3d(1, 1, 1));
+  EXPECT_EQ(tris.points[tris.triangles[2][0]], Eigen::Vector3d(0, 0, 0));
+  EXPECT_EQ(tris.points[tris.triangles[2][1]], Eigen::Vector3d(2, 0, 0));
+  EXPECT_EQ(tris.points[tris.triangles[2][2]], Eigen::Vector3d(2, 0, 2));
 
   ASSERT_EQ(scene.num_classes(), 2);
   EXPECT_EQ(scene.classes[0].name, "ground");
@@ -58,13 +59,13 @@ TEST(ReadScene, TinySceneIsLoadedAndRecentred)
   EXPECT_EQ(v0.camera.params, (std::vector<double>{4, 4.5, 4, 3}));
   EXPECT_EQ(v0.likelihood_path, sml_test::tiny_scene() / "likelihoods" / "view0.npy");
   EXPECT_EQ(v0.gt_path, sml_test::tiny_scene() / "gt" / "view0.png");
-  // Camera centre (0, -4, 1) in the file's frame, (0, -4, 0) after recentring.
-  EXPECT_LT((v0.pose.center() - Eigen::Vector3d(0, -4, 0)).norm(), 1e-12);
+  // Camera centre (0, -4, 1) in the file's frame, (1, -5, 1) after recentring.
+  EXPECT_LT((v0.pose.center() - Eigen::Vector3d(1, -5, 1)).norm(), 1e-12);
   // The middle of the wall, (0, 1, 1) in the file, is 5 m straight ahead: the principal point.
   Eigen::Vector2d px;
   ASSERT_TRUE(v0.camera.project(v0.pose.to_camera(Eigen::Vector3d(0, 1, 1) - scene.origin), px));
   EXPECT_LT((px - Eigen::Vector2d(4, 3)).norm(), 1e-12);
-  EXPECT_LT((v0.pose.to_camera(Eigen::Vector3d(0, 1, 0)) - Eigen::Vector3d(0, 0, 5)).norm(), 1e-12);
+  EXPECT_LT((v0.pose.to_camera(Eigen::Vector3d(0, 1, 1) - scene.origin) - Eigen::Vector3d(0, 0, 5)).norm(), 1e-12);
 
   const View& v1 = scene.views[1];
   EXPECT_EQ(v1.image_id, 5);
@@ -74,7 +75,7 @@ TEST(ReadScene, TinySceneIsLoadedAndRecentred)
   EXPECT_TRUE(v1.gt_path.empty());
   // Its quaternion has norm 2 in the file: normalised, same rotation as view 0.
   EXPECT_LT((v1.pose.R - v0.pose.R).norm(), 1e-12);
-  EXPECT_LT((v1.pose.center() - Eigen::Vector3d(0.5, -4, 0)).norm(), 1e-12);
+  EXPECT_LT((v1.pose.center() - Eigen::Vector3d(1.5, -5, 1)).norm(), 1e-12);
 
   EXPECT_EQ(scene.gt_faces, (std::vector<int>{0, 0, 1, 1}));
 }
@@ -130,7 +131,8 @@ TEST(ReadScene, LargeCoordinatesAreRecentredWithoutLoss)
   std::filesystem::remove(dir / "mesh.ply");
   write_mesh_ply(dir / "mesh.ply", mesh, Eigen::Vector3d::Zero());
   const Scene scene = read_scene(dir.path(), Scene_read_options{false, true});
-  EXPECT_EQ(scene.origin, Eigen::Vector3d(512350, 5012350, 125));
+  // Per coordinate the lower middle of the three vertices' values, rounded.
+  EXPECT_EQ(scene.origin, Eigen::Vector3d(512345, 5012346, 123));
   const Triangle_arrays tris = make_triangle_arrays(scene.mesh);
   EXPECT_LT(tris.points[tris.triangles[0][0]].norm(), 10.0); // stored small
   EXPECT_NEAR(tris.points[tris.triangles[0][0]].x() + scene.origin.x(), base.x(), 1e-6);
