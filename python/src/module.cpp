@@ -180,18 +180,13 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
                     py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
 {
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
-  const Mesh& mesh = in.mesh;
-  const std::vector<View>& views = in.views;
-  std::vector<Class_info>& classes = in.classes;
-  const std::shared_ptr<Cancel_flag>& cancel = in.cancel;
-  Labeling_options& o = in.o;
-  int& threads = in.threads;
-  const std::vector<int> gt = ground_truth_from_python(ground_truth, mesh.number_of_faces(), int(classes.size()));
-  if (o.histograms_from == Histogram_source::ground_truth && gt.empty())
+  const std::vector<int> gt =
+    ground_truth_from_python(ground_truth, in.mesh.number_of_faces(), int(in.classes.size()));
+  if (in.o.histograms_from == Histogram_source::ground_truth && gt.empty())
     throw Input_error("ground_truth", "histograms_from='gt' needs the ground-truth face labels");
   Scene_labeling labeling;
-  run_without_gil([&] { labeling = label_views(mesh, views, classes, o, gt); }, threads, *cancel);
-  return make_result(std::move(labeling), o, classes.size());
+  run_without_gil([&] { labeling = label_views(in.mesh, in.views, in.classes, in.o, gt); }, in.threads, *in.cancel);
+  return make_result(std::move(labeling), in.o, in.classes.size());
 }
 
 Scene_read_options read_options_of(py::object cameras, py::object classes_file, bool require_likelihoods,
@@ -323,24 +318,18 @@ py::tuple data_costs_py(py::object vertices, py::object faces, py::object views_
                         py::object likelihoods, py::kwargs kwargs)
 {
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
-  const Mesh& mesh = in.mesh;
-  const std::vector<View>& views = in.views;
-  std::vector<Class_info>& classes = in.classes;
-  const std::shared_ptr<Cancel_flag>& cancel = in.cancel;
-  Labeling_options& o = in.o;
-  int& threads = in.threads;
   std::vector<float> costs, posteriors;
   std::vector<float> seen;
   run_without_gil(
     [&] {
-      const Triangle_arrays triangles = make_triangle_arrays(mesh);
-      const Class_evidence evidence = class_evidence_of_triangles(triangles, views, classes, o.data);
+      const Triangle_arrays triangles = make_triangle_arrays(in.mesh);
+      const Class_evidence evidence = class_evidence_of_triangles(triangles, in.views, in.classes, in.o.data);
       posteriors = class_posteriors(evidence);
-      costs = data_costs_from_posteriors(posteriors, o.data_epsilon);
+      costs = data_costs_from_posteriors(posteriors, in.o.data_epsilon);
       seen = evidence.seen_area;
     },
-    threads, *cancel);
-  const py::ssize_t F = py::ssize_t(mesh.number_of_faces()), C = py::ssize_t(classes.size());
+    in.threads, *in.cancel);
+  const py::ssize_t F = py::ssize_t(in.mesh.number_of_faces()), C = py::ssize_t(in.classes.size());
   return py::make_tuple(to_numpy(std::move(costs), {F, C}), to_numpy(std::move(posteriors), {F, C}),
                         to_numpy(std::move(seen), {F}));
 }
