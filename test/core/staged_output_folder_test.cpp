@@ -375,9 +375,15 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
       if (fs::exists(out() / n)) resolving.insert(n);  // a dangling link is an absent name
     EXPECT_EQ(resolving, expected) << "after kill " << trial << ", run " << run;
   }
-  // A following normal run leaves no leftover.
+  // A following normal run leaves no leftover. (When every child since the
+  // last reset was killed before its first commit, as on a slow, instrumented
+  // build, the folder still holds the older sml's plain files: the ones this
+  // run does not write are a user's files to it, and stay.)
+  const bool old_plain_files = !fs::is_symlink(out() / "labels.txt");
   commit_set(out(), {{"labels.txt", "last"}});
-  EXPECT_EQ(visible(out()), std::set<std::string>{"labels.txt"});
+  std::set<std::string> expected_last{"labels.txt"};
+  if (old_plain_files) expected_last.insert({"report.json", "views"});
+  EXPECT_EQ(visible(out()), expected_last);
   EXPECT_EQ(set_folders(out()).size(), 1u);
   EXPECT_EQ(entries(out() / ".sml-sets").size(), 3u);
   for (const std::string& n : entries(out())) EXPECT_EQ(n.rfind(".sml-tmp-", 0), std::string::npos) << n;
