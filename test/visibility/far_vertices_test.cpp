@@ -112,15 +112,22 @@ const double distances[] = {1e3, 1e4, 1e5, 1e6, 1e7, 3e7, 1e8};
 class Far_vertices : public ::testing::TestWithParam<Visibility_backend>
 {};
 
+/// Every view's buffers of the scene without additions: what the tests compare with.
+std::vector<Face_id_buffer> renders_of(const Scene& scene, const std::vector<View>& views, const Visibility_options& options)
+{
+  const Visibility_context clean(sml_test::make_mesh(scene.points, scene.triangles));
+  std::vector<Face_id_buffer> out;
+  for (const View& v : views) out.push_back(clean.render(v.camera, v.pose, options));
+  return out;
+}
+
 TEST_P(Far_vertices, UnusedVerticesChangeNothing)
 {
   const Scene scene = make_street();
   const std::vector<View> views = make_views();
   Visibility_options options;
   options.backend = GetParam();
-  const Visibility_context clean(sml_test::make_mesh(scene.points, scene.triangles));
-  std::vector<Face_id_buffer> reference;
-  for (const View& v : views) reference.push_back(clean.render(v.camera, v.pose, options));
+  const std::vector<Face_id_buffer> reference = renders_of(scene, views, options);
 
   for (const double d : distances)
     for (const Eigen::Vector3d& where : {Eigen::Vector3d(d, 0, 0), Eigen::Vector3d(-d, d, -d), Eigen::Vector3d(0, 0, d)}) {
@@ -141,9 +148,7 @@ TEST_P(Far_vertices, FarComponentsChangeNothing)
   const std::vector<View> views = make_views();
   Visibility_options options;
   options.backend = GetParam();
-  const Visibility_context clean(sml_test::make_mesh(scene.points, scene.triangles));
-  std::vector<Face_id_buffer> reference;
-  for (const View& v : views) reference.push_back(clean.render(v.camera, v.pose, options));
+  const std::vector<Face_id_buffer> reference = renders_of(scene, views, options);
 
   for (const double d : distances) {
     // Two components: a large square far out along +y (behind the scene for
