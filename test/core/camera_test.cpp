@@ -170,7 +170,7 @@ TEST(Camera, ModelNamesAndParameterCounts)
     EXPECT_EQ(sml::camera_model_num_params(m), e.second);
   }
   Camera_model m;
-  EXPECT_FALSE(sml::parse_camera_model("FULL_OPENCV", m));
+  EXPECT_FALSE(sml::parse_camera_model("RAD_TAN_THIN_PRISM_FISHEYE", m)); // COLMAP's id 11: not supported
   EXPECT_FALSE(sml::parse_camera_model("pinhole", m));
 }
 
