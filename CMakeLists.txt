@@ -28,6 +28,7 @@ include(GNUInstallDirs)
 # -> priors -> MRF solve -> output/evaluation); sml::sml gathers them all.
 sml_add_module(core        DEPENDS sml_deps)
 sml_add_module(io          DEPENDS sml_core)
+target_include_directories(sml_io PRIVATE ${SML_TINYGLTF_INCLUDE_DIR})  # labeled.glb (gltf_writer.cpp)
 sml_add_module(visibility  DEPENDS sml_core)
 sml_add_module(data_term   DEPENDS sml_io sml_visibility)
 sml_add_module(priors      DEPENDS sml_core)

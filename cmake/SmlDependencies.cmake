@@ -9,6 +9,13 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs dnn)
 find_package(TBB REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Threads REQUIRED)
+# tinygltf (Debian libtinygltf-dev): the header only; sml_io compiles its
+# implementation itself (src/io/tinygltf_implementation.cpp, without stb_image),
+# so neither Debian's libtinygltf.so nor its CMake target is needed.
+find_path(SML_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
+if(NOT SML_TINYGLTF_INCLUDE_DIR)
+  message(FATAL_ERROR "tiny_gltf.h not found (Debian: libtinygltf-dev; cmake/install_dependencies.sh)")
+endif()
 
 add_library(sml_deps INTERFACE)
 target_link_libraries(sml_deps INTERFACE CGAL::CGAL Eigen3::Eigen Boost::graph

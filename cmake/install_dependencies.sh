@@ -3,7 +3,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 set -euo pipefail
 packages=(build-essential cmake ccache libcgal-dev libeigen3-dev libboost-graph-dev libopencv-dev libtbb-dev
-          libgtest-dev nlohmann-json3-dev libcli11-dev
+          libgtest-dev nlohmann-json3-dev libcli11-dev libtinygltf-dev
           # The Python module (SML_PYTHON) and its tests; Debian 12 packages no python3-trimesh.
           pybind11-dev python3-dev python3-numpy python3-pytest)
 missing=()
