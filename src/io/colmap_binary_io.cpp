@@ -99,10 +99,9 @@ std::map<int, Camera> read_cameras_bin(const std::filesystem::path& path)
     Camera cam;
     cam.id = in.read<std::int32_t>(rec + ", field camera_id");
     const std::int32_t model_id = in.read<std::int32_t>(rec + ", field model_id");
-    if (model_id < 0 || model_id > 4)
+    if (!camera_model_from_id(model_id, cam.model))
       throw in.fail(rec + " (camera_id " + std::to_string(cam.id) + "), field model_id: unsupported model id " +
-                    std::to_string(model_id) + ", expected 0 SIMPLE_PINHOLE, 1 PINHOLE, 2 SIMPLE_RADIAL, 3 RADIAL or 4 OPENCV");
-    cam.model = static_cast<Camera_model>(model_id); // the enum follows COLMAP's ids
+                    std::to_string(model_id) + ", expected " + camera_model_list(true));
     const std::uint64_t width = in.read<std::uint64_t>(rec + ", field width");
     const std::uint64_t height = in.read<std::uint64_t>(rec + ", field height");
     if (width == 0 || width > 1u << 20 || height == 0 || height > 1u << 20)
@@ -120,6 +119,10 @@ std::map<int, Camera> read_cameras_bin(const std::filesystem::path& path)
     }
     if (!(cam.fx() > 0.0) || !(cam.fy() > 0.0))
       throw in.fail(rec + " (camera_id " + std::to_string(cam.id) + "): focal length must be positive");
+    int at = 0;
+    if (const std::string problem = camera_params_problem(cam.model, cam.params, &at); !problem.empty())
+      throw in.fail(rec + " (camera_id " + std::to_string(cam.id) + "), field params[" + std::to_string(at) +
+                    "]: " + problem);
     if (!cameras.emplace(cam.id, cam).second)
       throw in.fail(rec + ", field camera_id: duplicate camera " + std::to_string(cam.id));
   }
@@ -201,7 +204,7 @@ void write_colmap_binary(const std::filesystem::path& sparse_dir, const std::vec
     if (static_cast<int>(cam->params.size()) != camera_model_num_params(cam->model))
       throw std::invalid_argument("write_colmap_binary: camera " + std::to_string(id) + " has a wrong parameter count");
     put(cam_out, std::int32_t(id));
-    put(cam_out, std::int32_t(cam->model));
+    put(cam_out, std::int32_t(camera_model_id(cam->model)));
     put(cam_out, std::uint64_t(cam->width));
     put(cam_out, std::uint64_t(cam->height));
     for (double p : cam->params) put(cam_out, p);

@@ -39,8 +39,8 @@ std::map<int, Camera> read_cameras(const std::filesystem::path& path)
       throw Input_error(path, ln, "field CAMERA_ID: expected an integer, found " + internal::quoted(tok[0]));
     if (cameras.count(cam.id)) throw Input_error(path, ln, "field CAMERA_ID: duplicate camera " + std::to_string(cam.id));
     if (!parse_camera_model(std::string(tok[1]), cam.model))
-      throw Input_error(path, ln, "field MODEL: unknown camera model " + internal::quoted(tok[1]) +
-                                    ", expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV");
+      throw Input_error(path, ln, "field MODEL: unknown camera model " + internal::quoted(tok[1]) + ", expected " +
+                                    camera_model_list());
     if (!internal::parse_int(tok[2], cam.width) || cam.width <= 0)
       throw Input_error(path, ln, "field WIDTH: expected a positive integer, found " + internal::quoted(tok[2]));
     if (!internal::parse_int(tok[3], cam.height) || cam.height <= 0)
@@ -49,7 +49,8 @@ std::map<int, Camera> read_cameras(const std::filesystem::path& path)
     if (static_cast<int>(tok.size()) - 4 != expected)
       throw Input_error(path, ln, std::string("field PARAMS: model ") + camera_model_name(cam.model) + " has " +
                                     std::to_string(expected) + " parameters, found " +
-                                    std::to_string(tok.size() - 4));
+                                    std::to_string(tok.size() - 4) + "; expected " +
+                                    camera_model_params_info(cam.model));
     cam.params.resize(expected);
     for (int k = 0; k < expected; ++k)
       if (!internal::parse_double(tok[4 + k], cam.params[k]))
@@ -57,6 +58,9 @@ std::map<int, Camera> read_cameras(const std::filesystem::path& path)
                                       internal::quoted(tok[4 + k]));
     if (!(cam.fx() > 0.0) || !(cam.fy() > 0.0))
       throw Input_error(path, ln, "field PARAMS: focal length must be positive");
+    int at = 0;
+    if (const std::string problem = camera_params_problem(cam.model, cam.params, &at); !problem.empty())
+      throw Input_error(path, ln, "field PARAMS[" + std::to_string(at) + "]: " + problem);
     cameras.emplace(cam.id, std::move(cam));
   }
   return cameras;

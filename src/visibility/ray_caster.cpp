@@ -31,7 +31,11 @@ void ray_cast(const Aabb_tree& tree, const Triangle_arrays& tris, const Camera& 
   tbb::parallel_for(tbb::blocked_range<int>(0, buffer.height), [&](const tbb::blocked_range<int>& rows) {
     for (int r = rows.begin(); r != rows.end(); ++r) {
       for (int c = 0; c < width; ++c) {
-        const Eigen::Vector3d d = to_world * camera.ray(Eigen::Vector2d(c + 0.5, r + 0.5));
+        const Eigen::Vector3d d_cam = camera.ray(Eigen::Vector2d(c + 0.5, r + 0.5));
+        // A fisheye or FOV pixel at or beyond 90 degrees from the axis: no
+        // point in front of the camera projects there (nor does the rasterizer draw it).
+        if (!(d_cam.z() > 0.0)) continue;
+        const Eigen::Vector3d d = to_world * d_cam;
         const Kernel::Ray_3 ray(origin, Vector_3(d.x(), d.y(), d.z()));
         const auto hit = options.cull_back_faces ? tree.first_intersection(ray, skip_back_face)
                                                  : tree.first_intersection(ray);

@@ -25,7 +25,9 @@ enum Frustum_plane : std::uint8_t {
 /// outside it projects outside the image, and edges created by clipping
 /// against its sides never pass through a pixel centre. It also keeps lens
 /// distortion, a polynomial that folds back far from the image, away from
-/// points it is not calibrated for.
+/// points it is not calibrated for. For fisheye and FOV cameras whose image
+/// reaches 90 degrees from the axis the sides are at infinity and only the
+/// near plane bounds the frustum (see make_view_frustum).
 struct View_frustum
 {
   double near_z = 0.0;

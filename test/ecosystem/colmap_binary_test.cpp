@@ -153,10 +153,10 @@ TEST(Colmap_binary, ErrorsNameTheFileTheRecordAndTheField)
 {
   Scratch_dir dir;
   const auto cams = dir / "cameras.bin", imgs = dir / "images.bin";
-  sml_test::write_text(cams, one_camera_bin(3, 6)); // FULL_OPENCV: not supported
+  sml_test::write_text(cams, one_camera_bin(3, 11)); // RAD_TAN_THIN_PRISM_FISHEYE: not supported
   sml_test::write_text(imgs, one_image_bin(3, "a.jpg"));
   expect_input_error([&] { read_colmap_binary(cams, imgs); },
-                     {"cameras.bin", "camera record 1", "model_id", "unsupported model id 6"});
+                     {"cameras.bin", "camera record 1", "model_id", "unsupported model id 11"});
 
   sml_test::write_text(cams, one_camera_bin(3, 1).substr(0, 40));
   expect_input_error([&] { read_colmap_binary(cams, imgs); }, {"cameras.bin", "truncated"});

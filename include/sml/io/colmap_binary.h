@@ -14,8 +14,10 @@
 ///   `double qw qx qy qz tx ty tz`, `int32 camera_id`, the NUL-terminated name,
 ///   `uint64 num_points2D`, and `num_points2D` times `(double x, double y, int64 point3D_id)`.
 ///
-/// Model ids: 0 SIMPLE_PINHOLE, 1 PINHOLE, 2 SIMPLE_RADIAL, 3 RADIAL, 4 OPENCV
-/// (the others COLMAP knows are rejected with their id).
+/// Model ids (COLMAP's): 0 SIMPLE_PINHOLE, 1 PINHOLE, 2 SIMPLE_RADIAL, 3 RADIAL,
+/// 4 OPENCV, 5 OPENCV_FISHEYE, 6 FULL_OPENCV, 7 FOV, 8 SIMPLE_RADIAL_FISHEYE,
+/// 9 RADIAL_FISHEYE, 10 THIN_PRISM_FISHEYE (the later ones COLMAP knows are
+/// rejected with their id).
 
 #include <sml/scene.h>
 
