@@ -16,6 +16,8 @@ class OutputError(OSError):
     """An output could not be written."""
 
 class Camera:
+    # COLMAP's model name: SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL, OPENCV, OPENCV_FISHEYE,
+    # FULL_OPENCV, FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE or THIN_PRISM_FISHEYE; params in COLMAP's order.
     model: str
     id: int
     width: int
