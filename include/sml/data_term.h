@@ -62,10 +62,15 @@ struct View_coverage
   std::size_t visible_faces = 0;      ///< facets with at least one pixel or a sub-pixel record
   std::size_t subpixel_faces = 0;
   bool used = false;                  ///< false when the view has no likelihood file
+  /// Some pixel gave a class a score above zero. A used view without evidence
+  /// (all-zero scores, all "unknown" labels) counts as seeing no face.
+  bool evidence = false;
 };
 
 /// \f$S_f(l)\f$ for every facet, row-major `num_faces x num_classes`, and the
-/// projected area (pixels) through which each facet was seen.
+/// projected area (pixels) through which each facet was seen by the views
+/// with evidence (View_coverage::evidence; a view whose every score is zero
+/// or unknown adds no area, so a facet seen only by such views is unseen).
 struct Class_evidence
 {
   int num_classes = 0;

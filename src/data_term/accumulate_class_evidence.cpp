@@ -7,6 +7,7 @@
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -62,6 +63,10 @@ struct View_contribution
   std::vector<std::uint32_t> faces;
   std::vector<double> mass;  // faces.size() x C
   std::vector<float> area;   // faces.size()
+  /// Some pixel of the view gave a class a score above zero. A view without
+  /// any (all-zero scores, all "unknown" labels) sees no face: its areas are
+  /// not added, so a face seen only by such views counts as unseen.
+  bool has_evidence = false;
 };
 
 /// Adds `weight * score(x, y, c)` to `out[c]` for every class, with the
@@ -165,6 +170,8 @@ void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer
   }
   if (image.storage() == Likelihood_image::Storage::uint8)
     for (double& m : out.mass) m /= 255.0;
+  out.has_evidence = std::any_of(out.mass.begin(), out.mass.end(), [](double m) { return m > 0.0; });
+  out.coverage.evidence = out.has_evidence;
   for (std::uint32_t f : out.faces) slots.slot[f] = -1;
   out.coverage.covered_pixels = covered;
   out.coverage.visible_faces = out.faces.size();
@@ -244,7 +251,8 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
       tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
         const std::unique_ptr<internal::View_contribution> c = std::move(contributions[v]);
         // Views are added in scene order: the sums do not depend on the threads.
-        for (std::size_t i = 0; i < c->faces.size(); ++i) {
+        // A view without evidence adds nothing, not even the area it sees.
+        for (std::size_t i = 0; c->has_evidence && i < c->faces.size(); ++i) {
           const std::size_t f = c->faces[i];
           double* dst = ev.mass.data() + f * C;
           const double* src = c->mass.data() + i * C;

@@ -6,6 +6,7 @@
 
 #include <sml/io/internal/triangle_soup_check.h>
 
+#include "io/input_mesh_order.h"
 #include "io/mesh_soup.h"
 #include "io/off_text_reader.h"
 #include "io/text_parsing.h"
@@ -14,14 +15,19 @@
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 
+#include <tbb/parallel_sort.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <set>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace sml {
@@ -42,14 +48,53 @@ std::string lower_extension(const std::filesystem::path& path)
   return ext;
 }
 
-// Counts what orient_polygon_soup does; held by pointer because CGAL copies the visitor.
+// What orient_polygon_soup does, counted in file numbers.
+struct Repair_state
+{
+  Mesh_read_report* report = nullptr;
+  std::vector<std::size_t> file_vertex;   // soup point -> the file vertex it is or copies
+  std::vector<std::uint8_t> reversed;     // per triangle: the repair reversed it
+  std::set<std::pair<std::size_t, std::size_t>> non_manifold_edges;
+};
+
+// Held by pointer because CGAL copies the visitor.
 struct Repair_visitor : PMP::Default_orientation_visitor
 {
-  Mesh_read_report* report;
-  explicit Repair_visitor(Mesh_read_report* r) : report(r) {}
-  void duplicated_vertex(std::size_t, std::size_t) { ++report->duplicated_vertices; }
-  void polygon_orientation_reversed(std::size_t) { ++report->reversed_faces; }
+  Repair_state* state;
+  explicit Repair_visitor(Repair_state* s) : state(s) {}
+  // Called once for each face side of an edge of more than two faces.
+  void non_manifold_edge(std::size_t a, std::size_t b, std::size_t)
+  {
+    const std::size_t fa = state->file_vertex[a], fb = state->file_vertex[b];
+    if (state->non_manifold_edges.emplace(std::min(a, b), std::max(a, b)).second) {
+      Mesh_read_report& r = *state->report;
+      if (r.non_manifold_edges++ == 0) r.first_non_manifold_edge = {{std::min(fa, fb), std::max(fa, fb)}};
+    }
+  }
+  void non_manifold_vertex(std::size_t v, std::size_t)
+  {
+    Mesh_read_report& r = *state->report;
+    if (r.non_manifold_vertices++ == 0) r.first_non_manifold_vertex = state->file_vertex[v];
+  }
+  void duplicated_vertex(std::size_t original, std::size_t added)
+  {
+    ++state->report->duplicated_vertices;
+    if (state->file_vertex.size() <= added) state->file_vertex.resize(added + 1);
+    state->file_vertex[added] = state->file_vertex[original];
+  }
+  void polygon_orientation_reversed(std::size_t f)
+  {
+    Mesh_read_report& r = *state->report;
+    ++r.reversed_faces;
+    state->reversed[f] ^= 1;
+    r.first_reversed_face = std::min(r.first_reversed_face, f);
+  }
 };
+
+std::string counted(std::size_t n, const char* one, const char* many)
+{
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
 
 // CGAL 5.5's PLY reader indexes the last element for every "property" line
 // (m_elements.back() on an empty vector when no "element" line came first:
@@ -172,6 +217,22 @@ void check_ply_header(const std::filesystem::path& path)
                             std::to_string(num_points) + " vertices");
 }
 
+/// The first `n` points that have exactly the coordinates of an earlier one.
+std::size_t count_coincident_points(const std::vector<Point_3>& points, std::size_t n)
+{
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
+  tbb::parallel_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+    const Point_3 &p = points[a], &q = points[b];
+    if (p.x() != q.x()) return p.x() < q.x();
+    if (p.y() != q.y()) return p.y() < q.y();
+    return p.z() < q.z();
+  });
+  std::size_t coincident = 0;
+  for (std::size_t i = 1; i < n; ++i) coincident += points[order[i]] == points[order[i - 1]] ? 1 : 0;
+  return coincident;
+}
+
 } // namespace
 
 void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
@@ -223,6 +284,7 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   std::size_t num_triangles = 0;
   for (const auto& polygon : polygons) num_triangles += polygon.size() >= 3 ? polygon.size() - 2 : 0;
   soup.triangles.clear();
+  soup.added_from.clear();
   soup.triangles.reserve(num_triangles);
   const std::size_t num_points = soup.points.size();
   for (std::size_t f = 0; f < polygons.size(); ++f) {
@@ -244,33 +306,52 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
       // (a, a', b), a zero-area face that keeps its place and its edge (b, a)
       // to the neighbour, from which it takes its label through the smoothness.
       if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
-        ++report.repeated_index_faces;
+        if (report.repeated_index_faces++ == 0) report.first_repeated_index_face = soup.triangles.size();
         for (int j = 1; j < 3; ++j)
           if (t[j] == t[0] || (j == 2 && t[2] == t[1])) {
             const Point_3 copy = soup.points[t[j]];
             soup.points.push_back(copy);
+            soup.added_from.push_back(t[j]);
             t[j] = soup.points.size() - 1;
           }
+      } else if (CGAL::collinear(soup.points[t[0]], soup.points[t[1]], soup.points[t[2]])) {
+        ++report.zero_area_faces;  // kept as it is: a valid face of a Surface_mesh
       }
       soup.triangles.push_back(t);
     }
   }
   report.num_points = num_points;
   report.copied_vertices = soup.points.size() - num_points;
+  report.coincident_vertices = count_coincident_points(soup.points, num_points);
   report.num_polygons = polygons.size();
   report.num_triangles = soup.triangles.size();
 }
 
-Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report)
+Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& soup, Mesh_read_report& report,
+                           bool strict)
 {
   Mesh mesh;
+  const std::size_t num_soup_points = soup.points.size();
+  const std::size_t num_file_points = num_soup_points - std::min(soup.added_from.size(), num_soup_points);
+  Repair_state state;
+  state.report = &report;
   // The same test as PMP::is_polygon_soup_a_polygon_mesh, 30x faster (see triangle_soup_check.cpp).
-  if (!is_triangle_soup_a_polygon_mesh(soup.triangles, soup.points.size())) {
+  const bool repair = !is_triangle_soup_a_polygon_mesh(soup.triangles, soup.points.size());
+  if (repair || num_soup_points > num_file_points) {
+    state.file_vertex.resize(num_soup_points);
+    for (std::size_t i = 0; i < num_soup_points; ++i)
+      state.file_vertex[i] = i < num_file_points ? i : soup.added_from[i - num_file_points];
+  }
+  if (repair) {
     // orient_polygon_soup reverses polygons and duplicates points in place; it
     // neither removes nor reorders polygons, so face i stays triangle i.
     report.repaired = true;
-    PMP::orient_polygon_soup(soup.points, soup.triangles, CGAL::parameters::visitor(Repair_visitor(&report)));
+    state.reversed.assign(soup.triangles.size(), 0);
+    PMP::orient_polygon_soup(soup.points, soup.triangles, CGAL::parameters::visitor(Repair_visitor(&state)));
   }
+  if (strict && report.needs_repair())
+    throw Input_error(path, "not a valid polygon mesh as read, and strict reading refuses to repair it: " +
+                              describe_mesh_repairs(report));
   PMP::polygon_soup_to_polygon_mesh(soup.points, soup.triangles, mesh);
   if (mesh.number_of_faces() != soup.triangles.size())
     throw Input_error(path, "could not build a mesh of " + std::to_string(soup.triangles.size()) +
@@ -286,21 +367,68 @@ Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& sou
     for (int k = 0; k < 3 && mesh.target(h) != first; ++k) h = mesh.next(h);
     mesh.set_halfedge(f, h);
   }
+  // The input stays the input: the writers write the file's vertices and
+  // faces through these maps (input_mesh_order.h).
+  if (mesh.number_of_vertices() > num_file_points && state.file_vertex.size() == mesh.number_of_vertices()) {
+    auto source = mesh.add_property_map<vertex_descriptor, std::uint32_t>(
+                          input_vertex_map_name, std::numeric_limits<std::uint32_t>::max()).first;
+    for (vertex_descriptor v : mesh.vertices()) source[v] = std::uint32_t(state.file_vertex[v.idx()]);
+  }
+  if (report.reversed_faces > 0) {
+    auto reversed = mesh.add_property_map<face_descriptor, std::uint8_t>(input_reversed_map_name, 0).first;
+    for (face_descriptor f : mesh.faces()) reversed[f] = state.reversed[f.idx()];
+  }
   return mesh;
 }
 
 } // namespace internal
 
-Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report)
+Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report, bool strict)
 {
   Mesh_read_report local;
   Mesh_read_report& r = report ? *report : local;
   r = Mesh_read_report();
   internal::Triangle_soup soup;
   internal::read_triangle_soup(path, soup, r);
-  return internal::triangle_soup_to_mesh(path, soup, r);
+  return internal::triangle_soup_to_mesh(path, soup, r, strict);
 }
 
-Mesh read_mesh(const std::filesystem::path& path) { return read_mesh(path, nullptr); }
+std::string describe_mesh_repairs(const Mesh_read_report& r)
+{
+  std::vector<std::string> parts;
+  const std::size_t none = Mesh_read_report::none;
+  if (r.non_manifold_edges > 0)
+    parts.push_back(internal::counted(r.non_manifold_edges, "non-manifold edge", "non-manifold edges") +
+                    " (of more than two faces) split (first: vertices " +
+                    std::to_string(r.first_non_manifold_edge[0]) + "-" + std::to_string(r.first_non_manifold_edge[1]) +
+                    ")");
+  if (r.non_manifold_vertices > 0)
+    parts.push_back(internal::counted(r.non_manifold_vertices, "non-manifold vertex", "non-manifold vertices") +
+                    " split (first: vertex " + std::to_string(r.first_non_manifold_vertex) + ")");
+  if (r.duplicated_vertices > 0)
+    parts.push_back(internal::counted(r.duplicated_vertices, "vertex", "vertices") + " duplicated by the split");
+  if (r.reversed_faces > 0)
+    parts.push_back(internal::counted(r.reversed_faces, "face", "faces") + " reversed for a consistent orientation" +
+                    (r.first_reversed_face != none ? " (first: face " + std::to_string(r.first_reversed_face) + ")"
+                                                   : std::string()));
+  if (r.repaired && r.non_manifold_edges == 0 && r.non_manifold_vertices == 0 && r.duplicated_vertices == 0 &&
+      r.reversed_faces == 0)
+    parts.push_back("orient_polygon_soup run (not a polygon mesh as read) without a change");
+  if (r.repeated_index_faces > 0)
+    parts.push_back(internal::counted(r.repeated_index_faces, "face", "faces") + " with a repeated vertex index (first: face " +
+                    std::to_string(r.first_repeated_index_face) + ") kept on " +
+                    internal::counted(r.copied_vertices, "copied vertex", "copied vertices"));
+  if (r.zero_area_faces > 0)
+    parts.push_back(internal::counted(r.zero_area_faces, "zero-area face", "zero-area faces") +
+                    " (three distinct collinear vertices) kept");
+  if (r.coincident_vertices > 0)
+    parts.push_back(internal::counted(r.coincident_vertices, "vertex", "vertices") +
+                    " at the coordinates of an earlier vertex kept (not merged)");
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : ", ") + p;
+  return out;
+}
+
+Mesh read_mesh(const std::filesystem::path& path) { return read_mesh(path, nullptr, false); }
 
 } // namespace sml

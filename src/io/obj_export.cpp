@@ -4,6 +4,8 @@
 #include <sml/error.h>
 #include <sml/io/obj_export.h>
 
+#include "io/input_mesh_order.h"
+
 #include <charconv>
 #include <cstdio>
 
@@ -59,11 +61,13 @@ void write_labeled_obj(const std::filesystem::path& obj_path, const Mesh& mesh, 
   for (std::size_t c = 0; c < classes.size(); ++c) material(materials[c], classes[c].rgb);
   material("unlabeled", {{128, 128, 128}});
 
+  // A repaired mesh is written as the file had it (input_mesh_order.h).
+  const internal::Input_mesh_order order(mesh);
   std::string obj;
   obj.reserve(mesh.number_of_vertices() * 60 + mesh.number_of_faces() * 30);
   obj += "# written by sml\nmtllib " + mtl_path.filename().string() + "\n";
-  for (vertex_descriptor v : mesh.vertices()) {
-    const Point_3& p = mesh.point(v);
+  for (std::size_t i = 0; i < order.num_vertices(); ++i) {
+    const Point_3& p = mesh.point(order.vertex(i));
     obj += "v ";
     append_double(obj, p.x() + origin.x());
     obj += ' ';
@@ -85,13 +89,14 @@ void write_labeled_obj(const std::filesystem::path& obj_path, const Mesh& mesh, 
     const halfedge_descriptor h0 = mesh.halfedge(f);
     if (mesh.next(mesh.next(mesh.next(h0))) != h0)
       throw std::invalid_argument("write_labeled_obj: face " + std::to_string(f.idx()) + " is not a triangle");
-    // The vertex order of write_labeled_ply and make_triangle_arrays; OBJ indices are 1-based.
+    // The file's vertex order, as write_labeled_ply; OBJ indices are 1-based.
+    const std::array<std::uint32_t, 3> t = order.face(f);
     obj += "f ";
-    append_uint(obj, mesh.target(h0).idx() + 1);
+    append_uint(obj, std::size_t(t[0]) + 1);
     obj += ' ';
-    append_uint(obj, mesh.target(mesh.next(h0)).idx() + 1);
+    append_uint(obj, std::size_t(t[1]) + 1);
     obj += ' ';
-    append_uint(obj, mesh.source(h0).idx() + 1);
+    append_uint(obj, std::size_t(t[2]) + 1);
     obj += '\n';
   }
   write_file_atomically(mtl_path, mtl);

@@ -5,6 +5,8 @@
 #include <sml/error.h>
 #include <sml/io/scene_io.h>
 
+#include "io/input_mesh_order.h"
+
 #include <cstring>
 #include <sstream>
 
@@ -63,11 +65,13 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
                                     std::to_string(l) + ", expected -1 or 0.." + std::to_string(classes->size() - 1));
     }
 
+  // A repaired mesh is written as the file had it (input_mesh_order.h).
+  const internal::Input_mesh_order order(mesh);
   std::ostringstream header;
   header << "ply\nformat binary_little_endian 1.0\ncomment written by sml\n";
   if (classes)
     for (const Class_info& c : *classes) header << "comment label " << c.index << ' ' << c.name << '\n';
-  header << "element vertex " << mesh.number_of_vertices() << '\n'
+  header << "element vertex " << order.num_vertices() << '\n'
          << "property double x\nproperty double y\nproperty double z\n"
          << "element face " << num_faces << '\n'
          << "property list uchar int vertex_indices\n";
@@ -80,8 +84,8 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
   file.stream().write(h.data(), static_cast<std::streamsize>(h.size()));
   {
     Byte_sink sink(file.stream());
-    for (vertex_descriptor v : mesh.vertices()) {
-      const Point_3& p = mesh.point(v);
+    for (std::size_t i = 0; i < order.num_vertices(); ++i) {
+      const Point_3& p = mesh.point(order.vertex(i));
       sink.put(p.x() + origin.x());
       sink.put(p.y() + origin.y());
       sink.put(p.z() + origin.z());
@@ -92,10 +96,7 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
       if (mesh.next(mesh.next(mesh.next(h0))) != h0)
         throw std::invalid_argument("write PLY: face " + std::to_string(f.idx()) + " is not a triangle");
       sink.put(std::uint8_t(3));
-      // The order of vertices_around_face(halfedge(f)), as make_triangle_arrays.
-      sink.put(std::int32_t(mesh.target(h0).idx()));
-      sink.put(std::int32_t(mesh.target(mesh.next(h0)).idx()));
-      sink.put(std::int32_t(mesh.source(h0).idx()));
+      for (const std::uint32_t v : order.face(f)) sink.put(std::int32_t(v));
       if (labels) {
         const int l = (*labels)[f.idx()];
         const std::uint8_t* rgb = l >= 0 ? (*classes)[l].rgb.data() : grey;

@@ -85,6 +85,11 @@ bool regular_file_at(const std::filesystem::path& path, std::string& what)
 
 Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options)
 {
+  return read_scene(folder, options, nullptr);
+}
+
+Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options, Mesh_read_report* mesh_report)
+{
   std::error_code ec;
   if (!std::filesystem::is_directory(folder, ec)) throw Input_error(folder, "not a scene folder (no such directory)");
   Scene scene;
@@ -101,13 +106,15 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
   }
 
   scene.mesh_path = first_existing_mesh(folder);
-  Mesh_read_report report;
+  Mesh_read_report local_report;
+  Mesh_read_report& report = mesh_report ? *mesh_report : local_report;
+  report = Mesh_read_report();
   internal::Triangle_soup soup;
   internal::read_triangle_soup(scene.mesh_path, soup, report);
   scene.origin = recentring_origin(soup);
   const Vector_3 shift(scene.origin.x(), scene.origin.y(), scene.origin.z());
   for (Point_3& p : soup.points) p = p - shift;
-  scene.mesh = internal::triangle_soup_to_mesh(scene.mesh_path, soup, report);
+  scene.mesh = internal::triangle_soup_to_mesh(scene.mesh_path, soup, report, options.strict);
 
   for (View& view : scene.views) {
     view.pose = view.pose.recentred(scene.origin);

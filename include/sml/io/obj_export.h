@@ -23,7 +23,9 @@ std::string obj_material_name(const Class_info& c);
 /// colour / 255, `Ka` black, no specular) and `unlabeled` (grey) for label -1.
 /// Vertices are written with the origin added back (the file's coordinates,
 /// 17 significant digits); face i of the OBJ is face i of the mesh, and a
-/// `usemtl` line starts every run of faces with the same label. Both files are
+/// `usemtl` line starts every run of faces with the same label. A mesh that
+/// read_mesh repaired is written as the file had it (its vertices, each face's
+/// indices in the file's order; see Mesh_read_report). Both files are
 /// written atomically.
 /// \param obj_path the .obj file
 /// \param mesh a triangle mesh without removed elements

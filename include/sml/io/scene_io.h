@@ -7,7 +7,9 @@
 
 #include <sml/scene.h>
 
+#include <array>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace sml {
@@ -22,6 +24,11 @@ struct Scene_read_options
   std::filesystem::path sparse_dir;
   /// The classes file; empty: `<folder>/classes.txt`.
   std::filesystem::path classes_file;
+  /// Refuse to repair the mesh: when it is not a valid polygon mesh as read
+  /// (see Mesh_read_report: non-manifold edges or vertices, inconsistent
+  /// orientation, a face with a repeated vertex index), throw Input_error
+  /// naming the file, the counts and the first offending face or edge.
+  bool strict = false;
 };
 
 /// Loads a scene folder: mesh (mesh.ply | mesh.off | mesh.obj, the first that
@@ -38,8 +45,18 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
 Mesh read_mesh(const std::filesystem::path& path);
 
 /// What read_mesh did to turn the polygons of a file into a `Surface_mesh`.
+/// Vertex and face numbers are the file's (0-based, faces counted after the
+/// fan triangulation).
+///
+/// The mesh read is the repaired one; the input stays the input: a repaired
+/// mesh carries the property maps `v:sml_input_vertex` (std::uint32_t, the
+/// file vertex each mesh vertex is or copies) and `f:sml_input_reversed`
+/// (std::uint8_t, 1 where the repair reversed the face), by which
+/// write_labeled_ply, write_mesh_ply and write_labeled_obj write the file's
+/// vertices and faces, in the file's order, not the repaired ones.
 struct Mesh_read_report
 {
+  static constexpr std::size_t none = std::size_t(-1);
   std::size_t num_points = 0;          ///< vertices in the file
   std::size_t num_polygons = 0;        ///< polygons in the file
   std::size_t num_triangles = 0;       ///< faces of the mesh (fan triangulation of the polygons)
@@ -48,6 +65,8 @@ struct Mesh_read_report
   /// `CGAL::Polygon_mesh_processing::orient_polygon_soup`: face order is
   /// kept, but some faces may be reversed and some vertices duplicated.
   bool repaired = false;
+  std::size_t non_manifold_edges = 0;    ///< edges of more than two faces, split by the repair
+  std::size_t non_manifold_vertices = 0; ///< vertices whose faces form several fans, split by the repair
   std::size_t duplicated_vertices = 0; ///< vertices added by the repair
   std::size_t reversed_faces = 0;      ///< faces whose vertex order the repair reversed
   /// Triangles with a repeated vertex index, (a, a, b) or (a, a, a): kept in
@@ -55,13 +74,34 @@ struct Mesh_read_report
   /// the file's vertices), so that face i is still triangle i of the file.
   std::size_t repeated_index_faces = 0;
   std::size_t copied_vertices = 0;     ///< vertices appended for them
+  /// Found, not repaired: triangles of three distinct but collinear vertices
+  /// (zero area, exact predicate), and file vertices at exactly the
+  /// coordinates of an earlier one (kept as separate vertices, not merged).
+  std::size_t zero_area_faces = 0;
+  std::size_t coincident_vertices = 0;
+  /// The first of each (file numbers; `none` when there is none).
+  std::size_t first_repeated_index_face = none, first_reversed_face = none, first_non_manifold_vertex = none;
+  std::array<std::size_t, 2> first_non_manifold_edge{{none, none}};
+
+  /// Something was changed to make a Surface_mesh (what `strict` refuses).
+  bool needs_repair() const { return repaired || repeated_index_faces > 0; }
 };
+
+/// One line for logs and errors: "3 non-manifold edges split (first: vertices
+/// 4-5), ..., 1 vertex duplicated", the repairs first, then what was found and
+/// kept (zero-area faces, coincident vertices); empty when there is nothing to say.
+std::string describe_mesh_repairs(const Mesh_read_report& report);
 
 /// read_mesh, also telling what was done (triangulation, repair).
 /// \param path a .ply, .off or .obj file
 /// \param report filled when not null
+/// \param strict refuse to repair (Scene_read_options::strict)
 /// \throws Input_error
-Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report);
+Mesh read_mesh(const std::filesystem::path& path, Mesh_read_report* report, bool strict = false);
+
+/// read_scene, also telling what reading the mesh did (`mesh_report`, filled when not null).
+Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& options,
+                 Mesh_read_report* mesh_report);
 
 /// classes.txt: "<index> <name> <r> <g> <b> [orientation]", '#' comments.
 std::vector<Class_info> read_classes(const std::filesystem::path& path);
@@ -85,7 +125,9 @@ std::vector<int> read_labels_file(const std::filesystem::path& path, std::size_t
 /// Writes labeled.ply: binary little-endian PLY, vertex x y z (double, original
 /// coordinates: origin added back), face vertex_indices, int label and uchar
 /// red green blue from the classes; header lines "comment label <i> <name>".
-/// Faces with label -1 get grey.
+/// Faces with label -1 get grey. A mesh that read_mesh or read_scene repaired
+/// is written as the file had it (Mesh_read_report): the file's vertices and,
+/// for each face, its vertex indices in the file's order.
 void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
                        const std::vector<int>& labels, const std::vector<Class_info>& classes);
 
@@ -97,7 +139,7 @@ void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, cons
                        const std::vector<int>& labels, const std::vector<Class_info>& classes,
                        const std::vector<float>& label_probabilities);
 
-/// Writes `mesh` (with origin added back) as binary PLY.
+/// Writes `mesh` (with origin added back) as binary PLY (a repaired mesh as the file had it, as write_labeled_ply).
 void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin);
 
 /// Reads an 8-bit single-channel PNG (gt/ images, hard label images).
