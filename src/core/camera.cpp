@@ -56,9 +56,6 @@ const Model_info& info_of(Camera_model model)
   return *i;
 }
 
-// Index of the first distortion coefficient.
-int first_extra(Camera_model model) { return info_of(model).num_focals + 2; }
-
 // Where the lens polynomial acts.
 enum class Lens_family { perspective, fisheye, fov };
 
@@ -183,10 +180,11 @@ double Camera::cy() const { return params.at(info_of(model).num_focals + 1); }
 
 bool Camera::has_distortion() const
 {
+  const Model_info& i = info_of(model);
+  if (int(params.size()) < i.num_params) throw std::out_of_range("Camera: too few parameters for its model");
   if (camera_model_is_fisheye(model)) return true;
-  const int n = camera_model_num_params(model);
-  for (int k = first_extra(model); k < n; ++k)
-    if (params.at(k) != 0.0) return true;
+  for (int k = i.num_focals + 2; k < i.num_params; ++k)
+    if (params[k] != 0.0) return true;
   return false;
 }
 
@@ -318,7 +316,10 @@ bool Camera::project(const Eigen::Vector3d& x_cam, Eigen::Vector2d& pixel) const
 {
   if (!(x_cam.z() > 0.0)) return false;
   const Eigen::Vector2d d = distort(Eigen::Vector2d(x_cam.x() / x_cam.z(), x_cam.y() / x_cam.z()));
-  pixel = Eigen::Vector2d(fx() * d.x() + cx(), fy() * d.y() + cy());
+  // fx, fy, cx, cy read once (distort checked the parameter count).
+  const int nf = info_of(model).num_focals;
+  const double* p = params.data();
+  pixel = Eigen::Vector2d(p[0] * d.x() + p[nf], p[nf - 1] * d.y() + p[nf + 1]);
   return true;
 }
 
