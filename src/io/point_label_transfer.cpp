@@ -9,6 +9,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -51,9 +52,12 @@ Point_labels transfer_face_labels_to_points(const Mesh& mesh, const std::vector<
     if (!CGAL::collinear(a, b, c)) faces.push_back(f);
   }
   if (faces.empty() || points.empty()) return out;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   Tree tree(faces.begin(), faces.end(), mesh);
   tree.build();
   tree.accelerate_distance_queries();  // built here, before the threads query it
+  const auto t1 = Clock::now();
 
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096),
                     [&](const tbb::blocked_range<std::size_t>& range) {
@@ -67,6 +71,8 @@ Point_labels transfer_face_labels_to_points(const Mesh& mesh, const std::vector<
                         if (d <= max_distance) out.labels[i] = face_labels[std::size_t(f)];
                       }
                     });
+  out.build_seconds = std::chrono::duration<double>(t1 - t0).count();
+  out.query_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   for (std::size_t i = 0; i < points.size(); ++i)
     if (out.distances[i] <= max_distance) ++out.within_distance;
   return out;

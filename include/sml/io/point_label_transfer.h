@@ -38,6 +38,8 @@ struct Point_labels
   std::vector<int> faces;
   std::vector<double> distances;
   std::size_t within_distance = 0;  ///< points whose nearest facet is within the bound
+  double build_seconds = 0;          ///< wall time of building the tree and its KD-tree
+  double query_seconds = 0;          ///< wall time of the closest-point queries
 };
 
 /// For every point, the nearest facet of `mesh` (a CGAL AABB tree of the
