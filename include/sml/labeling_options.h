@@ -15,6 +15,7 @@
 #include <sml/priors/global_normal_prior.h>
 #include <sml/priors/local_normal_prior.h>
 #include <sml/priors/robust_normal_prior.h>
+#include <sml/priors/scene_frame.h>
 #include <sml/scene.h>
 
 #include <Eigen/Core>
@@ -108,8 +109,11 @@ struct Labeling_options
   /// The robust knobs of the "robust" prior (its lattice and bins are `local`'s).
   Robust_prior_options robust;
   Global_prior_options global;
-  /// The "up" direction of the gravity prior (the opposite of gravity).
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  /// The "up" direction (the opposite of gravity) of the gravity prior and of
+  /// the priors' orientation frame. Zero (the default): estimated from the
+  /// views' cameras (estimate_up_from_views, scene_frame.h), +Z when they
+  /// cannot say or there are no views; report.up says which.
+  Eigen::Vector3d up = Eigen::Vector3d::Zero();
   Histogram_source histograms_from = Histogram_source::coarse;
   /// Sweeps, tolerance and capacity precision of alpha-expansion.
   Alpha_expansion_options solver;
@@ -152,6 +156,10 @@ struct Labeling_report
   double fine_seconds = 0;        ///< fine labeling
   Alpha_expansion_result coarse, fine;
   Local_prior_stats local;
+  /// The up direction used, where it came from and how consistent the cameras were.
+  Up_estimate up;
+  /// The priors' orientation frame (reference "file" when no prior computed one).
+  Scene_frame frame;
   /// Energy terms of the final labeling (unweighted sums).
   double data_energy = 0, prior_energy = 0, disc_energy = 0, smooth_energy = 0, total_energy = 0;
 };

@@ -22,8 +22,10 @@ Prior_entry local_prior_entry()
           throw std::invalid_argument("histograms from ground truth: the scene has no gt_faces.txt for every face");
         labels = &in.ground_truth;
       }
+      Local_prior_options local = in.options.local;
+      if (!local.frame) local.frame = prior_frame(in);  // the scene's frame, not the file's axes
       std::vector<float> costs = local_normal_prior(in.geometry.normals, in.geometry.centroids, *labels,
-                                                    in.num_classes(), in.options.local, &report.local);
+                                                    in.num_classes(), local, &report.local);
       report.histogram_seconds = report.local.histogram_seconds;
       return costs;
     },

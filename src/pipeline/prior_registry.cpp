@@ -42,6 +42,13 @@ std::string registered_names()
 
 } // namespace
 
+Scene_frame prior_frame(const Prior_input& in)
+{
+  if (in.frame) return *in.frame;
+  const Eigen::Vector3d up = has_normal_direction(in.options.up) ? in.options.up : Eigen::Vector3d::UnitZ();
+  return scene_frame(in.geometry.normals, in.geometry.centroids, in.geometry.areas, up);
+}
+
 std::vector<const Prior_entry*> registered_priors()
 {
   Registry& r = registry();

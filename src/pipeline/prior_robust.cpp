@@ -14,9 +14,11 @@ Prior_entry robust_prior_entry()
     /* needs_coarse */ [](const Labeling_options&) { return true; },
     /* costs */
     [](const Prior_input& in, Labeling_report& report) {
+      Local_prior_options local = in.options.local;
+      if (!local.frame) local.frame = prior_frame(in);  // the scene's frame, not the file's axes
       std::vector<float> costs =
         robust_normal_prior(in.geometry.normals, in.geometry.centroids, in.coarse_labels, in.data_costs,
-                            in.num_classes(), in.options.local, in.options.robust, &report.local);
+                            in.num_classes(), local, in.options.robust, &report.local);
       report.histogram_seconds = report.local.histogram_seconds;
       return costs;
     },

@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -122,13 +123,53 @@ struct Centroid_box
   std::size_t first_bad = std::numeric_limits<std::size_t>::max(); // first non-finite centroid
 };
 
-Centroid_box centroid_box(const std::vector<Eigen::Vector3d>& centroids)
+// Points and directions in the lattice's frame (Local_prior_options::frame):
+// the identity without one.
+class Frame_map
+{
+public:
+  Frame_map(const std::optional<Scene_frame>& frame, int azimuth_bins) : m_active(frame.has_value())
+  {
+    if (!m_active) return;
+    m_points.row(0) = frame->e1.transpose();
+    m_points.row(1) = frame->e2.transpose();
+    m_points.row(2) = frame->up.transpose();
+    // e1 at the centre of an azimuth bin: bin A/2 is [0, 2 pi / A) for an even
+    // A, so directions are turned by pi / A about up; for an odd A, azimuth 0
+    // is a bin centre already.
+    const double delta = azimuth_bins % 2 == 0 ? M_PI / azimuth_bins : 0.0;
+    const double c = std::cos(delta), s = std::sin(delta);
+    m_directions.row(0) = (c * frame->e1 - s * frame->e2).transpose();
+    m_directions.row(1) = (s * frame->e1 + c * frame->e2).transpose();
+    m_directions.row(2) = frame->up.transpose();
+  }
+
+  bool active() const { return m_active; }
+  Eigen::Vector3d point(const Eigen::Vector3d& p) const { return m_active ? Eigen::Vector3d(m_points * p) : p; }
+  Eigen::Vector3d direction(const Eigen::Vector3d& n) const
+  {
+    if (!m_active) return n;
+    Eigen::Vector3d v = m_directions * n;
+    // Components at the rounding level of the rotation are zero, so that a
+    // facet exactly flat or exactly vertical keeps its bin in every frame.
+    const double tiny = 1e-9 * v.cwiseAbs().maxCoeff();
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(v[k]) < tiny) v[k] = 0.0;
+    return v;
+  }
+
+private:
+  bool m_active;
+  Eigen::Matrix3d m_points = Eigen::Matrix3d::Identity(), m_directions = Eigen::Matrix3d::Identity();
+};
+
+Centroid_box centroid_box(const std::vector<Eigen::Vector3d>& centroids, const Frame_map& map)
 {
   return tbb::parallel_reduce(
     tbb::blocked_range<std::size_t>(0, centroids.size(), 1 << 14), Centroid_box(),
     [&](const tbb::blocked_range<std::size_t>& r, Centroid_box box) {
       for (std::size_t f = r.begin(); f != r.end(); ++f) {
-        const Eigen::Vector3d& c = centroids[f];
+        const Eigen::Vector3d c = map.point(centroids[f]);
         if (!c.allFinite()) { box.first_bad = std::min(box.first_bad, f); continue; }
         box.lo = box.lo.cwiseMin(c);
         box.hi = box.hi.cwiseMax(c);
@@ -209,8 +250,10 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
   const std::size_t L = std::size_t(num_classes);
   const std::size_t B = std::size_t(A + I);
 
-  // The lattice: cubes of edge d from the minimum corner of the centroids' box.
-  const Centroid_box box = centroid_box(centroids);
+  // The lattice: cubes of edge d from the minimum corner of the centroids' box
+  // (in the frame, centred on the box: see Local_prior_options::frame).
+  const Frame_map map(options.frame, A);
+  const Centroid_box box = centroid_box(centroids, map);
   if (box.first_bad != std::numeric_limits<std::size_t>::max())
     throw std::invalid_argument(std::string(who) + ": centroid of face " + std::to_string(box.first_bad) +
                                 " is not finite");
@@ -225,6 +268,7 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
       const double n = std::floor(extent[a] / d) + 1.0;
       num_grid_cells *= n;
       h.grid_dims[a] = static_cast<std::int64_t>(std::min(n, 4.0e18));
+      if (map.active()) h.origin[a] = 0.5 * (box.lo[a] + box.hi[a]) - 0.5 * n * d;
     }
     if (num_grid_cells > 4.0e18) {
       // The smallest edge that keeps the lattice within the bound, for the message.
@@ -251,12 +295,12 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
   const Normal_binner binner(A, I);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t f = r.begin(); f != r.end(); ++f) {
-      const Eigen::Vector3d q = (centroids[f] - h.origin) * inv_d;
+      const Eigen::Vector3d q = (map.point(centroids[f]) - h.origin) * inv_d;
       const std::int64_t ix = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.x()), 0), nx - 1);
       const std::int64_t iy = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.y()), 0), ny - 1);
       const std::int64_t iz = std::min<std::int64_t>(std::max<std::int64_t>(std::int64_t(q.z()), 0), nz - 1);
       keys[f] = (std::uint64_t(iz) * std::uint64_t(ny) + std::uint64_t(iy)) * std::uint64_t(nx) + std::uint64_t(ix);
-      h.face_bins[f] = binner.packed_bins(normals[f]);
+      h.face_bins[f] = binner.packed_bins(map.direction(normals[f]));
     }
   });
 

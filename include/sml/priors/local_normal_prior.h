@@ -12,18 +12,21 @@
 ///     E_norm(f, l) = -log(max(eps, h_az[k,l](az(n_f)) * h_inc[k,l](inc(n_f)))).
 ///
 /// Angles are spherical coordinates with respect to the lattice axes (see
-/// prior_common.h); bins are uniform in angle: azimuth bin
+/// prior_common.h): the file's axes, or those of `Local_prior_options::frame`
+/// (the pipeline's, scene_frame.h); bins are uniform in angle: azimuth bin
 /// `floor((az + pi) / (2 pi) * A)`, inclination bin `floor(inc / pi * I)`
 /// (computed by comparisons with the bin boundaries, without trigonometry; a
 /// direction exactly on a boundary may fall on either side, consistently).
 
 #include <sml/priors/prior_common.h>
+#include <sml/priors/scene_frame.h>
 
 #include <Eigen/Core>
 
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace sml {
@@ -76,6 +79,19 @@ struct Local_prior_options
   /// unseen orientation can cost against the data term, whose own floor is of
   /// the same order.
   double epsilon = 1e-3;
+  /// The orientation frame. Unset (the default of this function): the file's
+  /// axes, the lattice from the minimum corner of the centroids' box, as the
+  /// paper. Set (the pipeline sets scene_frame()): normals and centroids are
+  /// taken in the frame (azimuth around its up from e1, inclination from up,
+  /// lattice axes e1, e2, up), and three things make the labels independent
+  /// of the file's frame: the lattice is centred on the centroids' box (so it
+  /// maps onto itself when e1 is any of the four Manhattan candidates or
+  /// changes sign); e1 lies in the middle of an azimuth bin (walls along it,
+  /// and along e2 when the bin count is divisible by 4, are not cut by a bin
+  /// boundary); and frame components of a normal below 1e-9 of its largest
+  /// are taken as 0 (a flat ground facet or a vertical wall stays in one bin
+  /// instead of scattering on the rounding of the rotation).
+  std::optional<Scene_frame> frame;
 };
 
 /// What `local_normal_prior` did, for the report.
@@ -101,7 +117,7 @@ struct Local_prior_stats
 /// summation or on the number of threads.
 struct Local_normal_histograms
 {
-  Eigen::Vector3d origin = Eigen::Vector3d::Zero(); ///< minimum corner of the lattice
+  Eigen::Vector3d origin = Eigen::Vector3d::Zero(); ///< minimum corner of the lattice (in the frame's coordinates when there is one)
   double cell_size = 0.0;
   std::array<std::int64_t, 3> grid_dims{{0, 0, 0}};
   int num_classes = 0;

@@ -36,10 +36,18 @@ struct Prior_input
   /// Ground-truth face labels (-1 = void) when the caller has them; empty otherwise.
   const std::vector<int>& ground_truth;
   const Labeling_options& options;
+  /// The scene's orientation frame (scene_frame.h) computed once by the
+  /// pipeline for every prior; null: prior_frame() computes it.
+  const Scene_frame* frame = nullptr;
 
   int num_classes() const { return static_cast<int>(classes.size()); }
   std::size_t num_faces() const { return geometry.normals.size(); }
 };
+
+/// The orientation frame a prior measures normals in: `input.frame` when the
+/// pipeline gave one, else scene_frame() of the geometry for `options.up`
+/// (+Z when that is zero).
+Scene_frame prior_frame(const Prior_input& input);
 
 /// One prior of the table.
 struct Prior_entry
