@@ -43,6 +43,10 @@ void check_camera(const Camera& camera)
                                 std::to_string(camera.params.size()));
   if (camera.width < 0 || camera.height < 0 || !(camera.fx() > 0.0) || !(camera.fy() > 0.0))
     throw std::invalid_argument("Visibility_context::render: camera with a negative size or a non-positive focal length");
+  for (const double p : camera.params)
+    if (!std::isfinite(p)) throw std::invalid_argument("Visibility_context::render: camera parameter not finite");
+  if (const std::string problem = camera_params_problem(camera.model, camera.params); !problem.empty())
+    throw std::invalid_argument("Visibility_context::render: camera " + std::to_string(camera.id) + ": " + problem);
 }
 
 } // namespace
