@@ -350,8 +350,8 @@ Mesh triangle_soup_to_mesh(const std::filesystem::path& path, Triangle_soup& sou
     PMP::orient_polygon_soup(soup.points, soup.triangles, CGAL::parameters::visitor(Repair_visitor(&state)));
   }
   if (strict && report.needs_repair())
-    throw Input_error(path, "not a valid polygon mesh as read, and strict reading refuses to repair it: " +
-                              describe_mesh_repairs(report));
+    throw Input_error(path, "not a valid polygon mesh as read, and strict reading refuses to repair it (the "
+                            "repair would be: " + describe_mesh_repairs(report) + ")");
   PMP::polygon_soup_to_polygon_mesh(soup.points, soup.triangles, mesh);
   if (mesh.number_of_faces() != soup.triangles.size())
     throw Input_error(path, "could not build a mesh of " + std::to_string(soup.triangles.size()) +
