@@ -31,7 +31,7 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
 endforeach()
 
 # The robustness and program tests run the real sml program.
-foreach(_t test_robustness test_pipeline test_segmentation)
+foreach(_t test_robustness test_pipeline test_segmentation test_ecosystem)
   if(TARGET ${_t} AND TARGET sml_program)
     add_dependencies(${_t} sml_program)
   endif()

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml export (--scene DIR | --mesh FILE) --labels FILE --out DIR: labeled.glb and tileset.json of an existing labeling.
-#include "command.h"
+#include "command_labels_out.h"
 #include "labeled_mesh_input.h"
 
 #include <sml/atomic_file.h>

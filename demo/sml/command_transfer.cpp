@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml transfer (--scene DIR | --mesh FILE) --labels FILE [--points FILE] --out cloud.las [--max-distance D] [--class-map FILE]
-#include "command.h"
+#include "command_labels_out.h"
 #include "labeled_mesh_input.h"
 #include "number_checks.h"
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // sml: semantic mesh labeling from calibrated images and their 2D segmentations.
 #include "command.h"
+#include "command_labels_out.h"
 #include "json_config.h"
 #include "signal_handling.h"
 #include "number_checks.h"
@@ -76,6 +77,8 @@ int main(int argc, char** argv)
   add(&add_bench_command);
   add(&add_render_command);
   add(&add_segment_command);
+  add(&add_transfer_command);
+  add(&add_export_command);
   // Global switches are accepted after the subcommand too.
   for (auto& c : commands) c.first->fallthrough();
 
