@@ -7,11 +7,12 @@
 // documented exit codes (sml/error.h).
 
 #include <sml/error.h>
+#include <sml/internal/stopwatch.h>
 
 #include <CLI/CLI.hpp>
+
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -41,26 +42,8 @@ Global_options& global_options();
 void log(const std::string& line);
 void log_verbose(const std::string& line);
 
-/// Wall-clock stopwatch.
-class Stopwatch
-{
-public:
-  Stopwatch() : m_start(std::chrono::steady_clock::now()) {}
-  double seconds() const
-  {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_start).count();
-  }
-  double lap()
-  {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - m_start).count();
-    m_start = now;
-    return s;
-  }
-
-private:
-  std::chrono::steady_clock::time_point m_start;
-};
+/// Wall-clock stopwatch (the library's, include/sml/internal/stopwatch.h).
+using internal::Stopwatch;
 
 /// Creates `dir` (and parents) or throws Output_error naming it.
 void make_output_dir(const std::filesystem::path& dir);

@@ -14,13 +14,11 @@ nlohmann::json class_names_json(const std::vector<Class_info>& classes)
   return j;
 }
 
-namespace {
 nlohmann::json solve_json(const Alpha_expansion_result& r)
 {
   return {{"initial_energy", r.initial_energy}, {"energy", r.energy},   {"sweep_energies", r.sweep_energies},
           {"sweeps", r.sweeps},                 {"expansions", r.expansions}, {"seconds", r.seconds}};
 }
-} // namespace
 
 nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_report& r)
 {

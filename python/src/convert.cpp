@@ -2,6 +2,8 @@
 // NumPy and Python objects <-> the library's types, with the checks of bad input.
 #include "convert.h"
 
+#include <sml/mrf/mesh_potts_graph.h>
+
 #include "io/mesh_soup.h"      // internal::triangle_soup_to_mesh: the mesh read_scene builds
 #include "option_names.h"      // the program's words for the enumerations
 
@@ -179,6 +181,15 @@ Mesh mesh_from_arrays(py::handle vertices_obj, py::handle faces_obj)
   return internal::triangle_soup_to_mesh("faces", soup, report);
 }
 
+Mesh_arrays mesh_arrays_from_python(py::handle vertices, py::handle faces)
+{
+  const Mesh mesh = mesh_from_arrays(vertices, faces);
+  Mesh_arrays out;
+  out.triangles = make_triangle_arrays(mesh);
+  out.adjacency = mesh_face_adjacency(mesh);
+  return out;  // the mesh (about 70 bytes a face) is freed here, before any stage runs
+}
+
 std::vector<Class_info> classes_from_python(py::handle classes)
 {
   std::vector<Class_info> out;
@@ -223,8 +234,7 @@ View view_from_dict(const py::dict& d, const std::string& what)
   const std::string model = py::str(camera.contains("model") ? camera["model"] : need(camera, "model_name"))
                               .cast<std::string>();
   if (!parse_camera_model(model, view.camera.model))
-    throw Input_error(what, "camera model '" + model +
-                              "', expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV");
+    throw Input_error(what, "camera model '" + model + "', expected " + camera_model_list());
   view.camera.width = need(camera, "width").cast<int>();
   view.camera.height = need(camera, "height").cast<int>();
   if (view.camera.width <= 0 || view.camera.height <= 0)

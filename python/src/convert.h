@@ -47,6 +47,18 @@ struct Cancel_flag
 /// \throws Input_error naming the array, the row and what was expected
 Mesh mesh_from_arrays(py::handle vertices, py::handle faces);
 
+/// What the pipeline needs of a mesh given as arrays: the triangles and the
+/// face adjacency of the Surface_mesh mesh_from_arrays builds (so the labels are
+/// the program's), without keeping that mesh through the run.
+struct Mesh_arrays
+{
+  Triangle_arrays triangles;
+  std::vector<std::array<std::uint32_t, 2>> adjacency;
+  std::size_t num_faces() const { return triangles.num_faces(); }
+};
+/// \throws Input_error as mesh_from_arrays
+Mesh_arrays mesh_arrays_from_python(py::handle vertices, py::handle faces);
+
 /// The classes from a list of sml.ClassInfo, names, or dicts (name, rgb, orientation).
 std::vector<Class_info> classes_from_python(py::handle classes);
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The Python module `sml` (its compiled part `sml._sml`): numpy in, numpy out,
-// the library's one pipeline (label_views -> internal::run_labeling) behind it.
+// the library's one pipeline (internal::run_labeling) behind it.
 #include "convert.h"
 #include "option_names.h"  // the program's words of the options
 #include "report_json.h"   // report.json's pieces, shared with the sml program
@@ -13,6 +13,7 @@
 #include <sml/error.h>
 #include <sml/evaluation.h>
 #include <sml/io/obj_export.h>
+#include <sml/internal/run_labeling.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
@@ -154,7 +155,7 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
 /// views, classes, the options from the keywords and the likelihood source.
 struct Array_inputs
 {
-  Mesh mesh;
+  Mesh_arrays mesh;
   std::vector<View> views;
   std::vector<Class_info> classes;
   std::shared_ptr<Cancel_flag> cancel = std::make_shared<Cancel_flag>();
@@ -166,7 +167,7 @@ Array_inputs array_inputs(py::object vertices, py::object faces, py::object view
                           py::object likelihoods, const py::kwargs& kwargs)
 {
   Array_inputs in;
-  in.mesh = mesh_from_arrays(vertices, faces);
+  in.mesh = mesh_arrays_from_python(vertices, faces);
   in.views = views_from_python(views_obj);
   in.classes = classes_from_python(classes_obj);
   apply_labeling_keywords(in.o, kwargs, in.threads, &in.classes, in.cancel);
@@ -176,16 +177,29 @@ Array_inputs array_inputs(py::object vertices, py::object faces, py::object view
   return in;
 }
 
+/// The pipeline's flat inputs from them (the adjacency moved out when the geometry stage asks for it).
+internal::Labeling_input pipeline_input(Array_inputs& in)
+{
+  internal::Labeling_input input;
+  input.triangles = &in.mesh.triangles;
+  input.adjacency = [&in] { return std::move(in.mesh.adjacency); };
+  input.views = &in.views;
+  input.classes = &in.classes;
+  return input;
+}
+
 Result label_arrays(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
                     py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
 {
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
   const std::vector<int> gt =
-    ground_truth_from_python(ground_truth, in.mesh.number_of_faces(), int(in.classes.size()));
+    ground_truth_from_python(ground_truth, in.mesh.num_faces(), int(in.classes.size()));
   if (in.o.histograms_from == Histogram_source::ground_truth && gt.empty())
     throw Input_error("ground_truth", "histograms_from='gt' needs the ground-truth face labels");
   Scene_labeling labeling;
-  run_without_gil([&] { labeling = label_views(in.mesh, in.views, in.classes, in.o, gt); }, in.threads, *in.cancel);
+  internal::Labeling_input input = pipeline_input(in);
+  input.ground_truth = &gt;
+  run_without_gil([&] { labeling = internal::run_labeling(input, in.o); }, in.threads, *in.cancel);
   return make_result(std::move(labeling), in.o, in.classes.size());
 }
 
@@ -318,20 +332,15 @@ py::tuple data_costs_py(py::object vertices, py::object faces, py::object views_
                         py::object likelihoods, py::kwargs kwargs)
 {
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
-  std::vector<float> costs, posteriors;
-  std::vector<float> seen;
-  run_without_gil(
-    [&] {
-      const Triangle_arrays triangles = make_triangle_arrays(in.mesh);
-      const Class_evidence evidence = class_evidence_of_triangles(triangles, in.views, in.classes, in.o.data);
-      posteriors = class_posteriors(evidence);
-      costs = data_costs_from_posteriors(posteriors, in.o.data_epsilon);
-      seen = evidence.seen_area;
-    },
-    in.threads, *in.cancel);
-  const py::ssize_t F = py::ssize_t(in.mesh.number_of_faces()), C = py::ssize_t(in.classes.size());
-  return py::make_tuple(to_numpy(std::move(costs), {F, C}), to_numpy(std::move(posteriors), {F, C}),
-                        to_numpy(std::move(seen), {F}));
+  internal::Stage_results results;
+  internal::Labeling_input input = pipeline_input(in);
+  input.last_stage = internal::Last_stage::data_term;
+  input.results = &results;
+  Scene_labeling labeling;
+  run_without_gil([&] { labeling = internal::run_labeling(input, in.o); }, in.threads, *in.cancel);
+  const py::ssize_t F = py::ssize_t(in.mesh.num_faces()), C = py::ssize_t(in.classes.size());
+  return py::make_tuple(to_numpy(std::move(results.data_costs), {F, C}), to_numpy(std::move(labeling.posteriors), {F, C}),
+                        to_numpy(std::move(results.seen_area), {F}));
 }
 
 py::tuple solve_potts_py(py::object unary_obj, py::object edges_obj, py::object weights_obj, py::object labels_obj,
@@ -391,12 +400,7 @@ py::tuple solve_potts_py(py::object unary_obj, py::object edges_obj, py::object 
   options.sweep_done = [cancel](int, int, double) { cancel->check(); };
   Alpha_expansion_result result;
   run_without_gil([&] { result = backend.solve(problem, labels, options, Solve_stage::fine); }, threads, *cancel);
-  py::dict info;
-  info["initial_energy"] = result.initial_energy;
-  info["sweeps"] = result.sweeps;
-  info["expansions"] = result.expansions;
-  info["sweep_energies"] = result.sweep_energies;
-  info["seconds"] = result.seconds;
+  py::dict info = json_to_python(cli::solve_json(result).dump()).cast<py::dict>();  // report.json's solve figures
   const py::ssize_t N = py::ssize_t(labels.size());
   return py::make_tuple(to_numpy(std::move(labels), {N}), result.energy, info);
 }
@@ -687,41 +691,46 @@ PYBIND11_MODULE(_sml, m)
   m.def("prior_costs",
         [](const std::string& name, py::object vertices, py::object faces, py::object classes_obj,
            py::object data_costs_obj, py::object coarse_obj, py::kwargs kwargs) {
-          const Mesh mesh = mesh_from_arrays(vertices, faces);
+          Mesh_arrays mesh = mesh_arrays_from_python(vertices, faces);
           std::vector<Class_info> classes = classes_from_python(classes_obj);
           auto cancel = std::make_shared<Cancel_flag>();
           Labeling_options o;
           int threads = 0;
           kwargs["prior"] = name;
           apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
-          const std::size_t F = mesh.number_of_faces(), C = classes.size();
+          const std::size_t F = mesh.num_faces(), C = classes.size();
           const auto costs = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(data_costs_obj);
           if (!costs || costs.ndim() != 2 || std::size_t(costs.shape(0)) != F || std::size_t(costs.shape(1)) != C)
             throw Input_error("data_costs", "expected shape (" + std::to_string(F) + ", " + std::to_string(C) + ")");
-          std::vector<float> unary(costs.data(), costs.data() + costs.size());
+          const std::vector<float> unary(costs.data(), costs.data() + costs.size());
           std::vector<int> coarse;
           if (!coarse_obj.is_none()) {
             const auto c = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(coarse_obj);
             if (!c || c.ndim() != 1 || std::size_t(c.shape(0)) != F)
               throw Input_error("coarse_labels", "expected one label per face");
             coarse.assign(c.data(), c.data() + F);
+            for (std::size_t f = 0; f < F; ++f)
+              if (coarse[f] < 0 || std::size_t(coarse[f]) >= C)
+                throw Input_error("coarse_labels", "face " + std::to_string(f) + ": label " +
+                                                     std::to_string(coarse[f]) + ", expected a class index < " +
+                                                     std::to_string(C));
           }
           const Prior_entry& entry = o.prior.entry();
           if (entry.needs_coarse && entry.needs_coarse(o) && coarse.empty())
             throw Input_error("coarse_labels", "the prior '" + name + "' needs the coarse labeling");
-          std::vector<float> table;
-          run_without_gil(
-            [&] {
-              const Triangle_arrays triangles = make_triangle_arrays(mesh);
-              const Face_geometry geometry = compute_face_geometry(mesh, triangles);
-              const std::vector<int> no_gt;
-              Labeling_report report;
-              const Prior_input input{geometry, coarse, unary, classes, no_gt, o};
-              if (entry.costs) table = entry.costs(input, report);
-            },
-            threads, *cancel);
-          if (table.empty()) return py::array_t<float>(std::vector<py::ssize_t>{0, py::ssize_t(C)});
-          return to_numpy(std::move(table), {py::ssize_t(F), py::ssize_t(C)});
+          // The pipeline up to the prior's table, on the caller's costs and coarse labeling.
+          internal::Stage_results results;
+          internal::Labeling_input input;
+          input.triangles = &mesh.triangles;
+          input.adjacency = [&mesh] { return std::move(mesh.adjacency); };
+          input.data_costs = &unary;
+          input.classes = &classes;
+          input.coarse_labels = coarse.empty() ? nullptr : &coarse;
+          input.last_stage = internal::Last_stage::prior;
+          input.results = &results;
+          run_without_gil([&] { internal::run_labeling(input, o); }, threads, *cancel);
+          if (results.prior_costs.empty()) return py::array_t<float>(std::vector<py::ssize_t>{0, py::ssize_t(C)});
+          return to_numpy(std::move(results.prior_costs), {py::ssize_t(F), py::ssize_t(C)});
         },
         py::arg("prior"), py::arg("vertices"), py::arg("faces"), py::arg("classes"), py::arg("data_costs"),
         py::kw_only(), py::arg("coarse_labels") = py::none(),

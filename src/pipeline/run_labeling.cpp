@@ -55,10 +55,11 @@ Potts_problem make_problem(const Face_geometry& g, const std::vector<double>& di
 
 /// Stages 3 to 5: the coarse solve (when the prior needs it), the prior's cost
 /// table, the fine solve; then the terms of the final energy.
-std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& data_costs,
-                            const std::vector<Class_info>& classes, const std::vector<int>& ground_truth,
-                            const Labeling_options& options, Labeling_report& report)
+std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& data_costs, const Labeling_input& in,
+                            const std::vector<int>& ground_truth, const Labeling_options& options,
+                            Labeling_report& report)
 {
+  const std::vector<Class_info>& classes = *in.classes;
   const int C = static_cast<int>(classes.size());
   const std::size_t F = g.normals.size();
   if (data_costs.size() != F * std::size_t(C))
@@ -83,7 +84,14 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   // Coarse labeling: E_data + coarse_smoothness * E_smooth (the paper's E_simpl).
   auto t0 = Clock::now();
   std::vector<int> coarse;
-  if (prior_entry.needs_coarse && prior_entry.needs_coarse(options)) {
+  if (in.coarse_labels) {
+    if (in.coarse_labels->size() != F)
+      throw std::invalid_argument("labeling: " + std::to_string(in.coarse_labels->size()) +
+                                  " coarse labels for " + std::to_string(F) + " faces");
+    for (const int l : *in.coarse_labels)
+      if (l < 0 || l >= C) throw std::invalid_argument("labeling: a coarse label is not a class index");
+    coarse = *in.coarse_labels;
+  } else if (prior_entry.needs_coarse && prior_entry.needs_coarse(options)) {
     const Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
     report.coarse = solver.solve(p, coarse, options.solver, Solve_stage::coarse);
   }
@@ -103,6 +111,8 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   report.prior_seconds = seconds_since(t0);
   stage_done(options, "prior");
 
+  if (in.results) in.results->prior_costs = in.last_stage == Last_stage::prior ? std::move(prior) : prior;
+  if (in.last_stage == Last_stage::prior) return {};
   // Fine labeling: every term.
   t0 = Clock::now();
   std::vector<float> unary = data_costs;
@@ -179,8 +189,15 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     report.unseen_faces = evidence->num_unseen();
     report.faces_without_evidence = faces_without_evidence(*evidence);
     out.posteriors = class_posteriors(*evidence);
+    if (in.results) in.results->seen_area = evidence->seen_area;
     report.data_seconds = seconds_since(t0);
     stage_done(options, "visibility+data");
+    if (in.last_stage == Last_stage::data_term) {
+      if (in.results) in.results->data_costs = data_costs_from_posteriors(out.posteriors, options.data_epsilon);
+      return out;
+    }
+  } else if (in.last_stage == Last_stage::data_term) {
+    return out;  // the caller's own costs: nothing to run
   }
 
   std::optional<Face_geometry> own_geometry;
@@ -194,7 +211,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   report.faces = geometry.normals.size();
   report.edges = geometry.adjacency.size();
 
-  if (options.method == Labeling_method::argmax) {
+  if (options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve) {
     if (!evidence) throw std::invalid_argument("labeling: the argmax method needs views, not data costs");
     out.labels = argmax_labels(*evidence, geometry.adjacency);
     return out;
@@ -204,7 +221,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     own_costs = data_costs_from_posteriors(out.posteriors, options.data_epsilon);
   }
   const std::vector<float>& costs = in.data_costs ? *in.data_costs : own_costs;
-  out.labels = mrf_stages(geometry, costs, *in.classes, ground_truth, options, report);
+  out.labels = mrf_stages(geometry, costs, in, ground_truth, options, report);
   return out;
 }
 

@@ -2,6 +2,7 @@
 #include <sml/synth/synthesize.h>
 
 #include <sml/error.h>
+#include <sml/internal/stopwatch.h>
 #include <sml/io/likelihood_io.h>
 #include <sml/io/scene_io.h>
 
@@ -13,7 +14,6 @@
 #include <tbb/parallel_for.h>
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
@@ -25,20 +25,7 @@ namespace {
 
 constexpr int C = num_synth_classes;
 
-class Stopwatch
-{
-public:
-  double lap()
-  {
-    const auto now = std::chrono::steady_clock::now();
-    const double s = std::chrono::duration<double>(now - m_start).count();
-    m_start = now;
-    return s;
-  }
-
-private:
-  std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
-};
+using sml::internal::Stopwatch;
 
 std::vector<Class_info> synth_classes()
 {

@@ -7,11 +7,15 @@ find_package(CLI11 REQUIRED)
 # CGAL::alpha_expansion_graphcut (Boost adjacency-list and MaxFlow backends) on
 # a mesh-dual MRF. The MaxFlow backend is GPL code of CGAL's segmentation
 # package, used here as a reference only, never in the library.
-add_executable(bench_alpha_expansion bench_alpha_expansion.cpp)
-target_link_libraries(bench_alpha_expansion PRIVATE sml_mrf CLI11::CLI11)
-target_include_directories(bench_alpha_expansion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-add_test(NAME bench_alpha_expansion_20k COMMAND bench_alpha_expansion --faces 20000)
-set_tests_properties(bench_alpha_expansion_20k PROPERTIES LABELS bench)
+# The sanitizer job leaves it out (-DSML_BENCH_SOLVER=OFF): it runs no test there.
+option(SML_BENCH_SOLVER "Build the solver's timing program bench_alpha_expansion" ON)
+if(SML_BENCH_SOLVER)
+  add_executable(bench_alpha_expansion bench_alpha_expansion.cpp)
+  target_link_libraries(bench_alpha_expansion PRIVATE sml_mrf CLI11::CLI11)
+  target_include_directories(bench_alpha_expansion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+  add_test(NAME bench_alpha_expansion_20k COMMAND bench_alpha_expansion --faces 20000)
+  set_tests_properties(bench_alpha_expansion_20k PROPERTIES LABELS bench)
+endif()
 
 # sml bench: the label pipeline stage by stage on synthesized street scenes
 # (doc/performance.md); the smoke run uses three tiny sizes so that the ratios,

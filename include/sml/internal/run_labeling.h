@@ -8,7 +8,8 @@
 /// fine solve (or the argmax labeling). Every entry point calls it:
 /// label_views and label_scene (label_faces.h), the FaceListGraph functions
 /// (face_graph_labeling.h), label_from_data_costs, the `sml` program and its
-/// bench; none of them runs a stage itself. Not part of the stable API.
+/// bench, the Python module (label, data_costs, prior_costs); none of them runs
+/// a stage itself. Not part of the stable API.
 
 #include <sml/labeling_options.h>
 #include <sml/mesh.h>
@@ -21,6 +22,19 @@
 namespace sml::internal {
 
 using Face_adjacency = std::vector<std::array<std::uint32_t, 2>>;
+
+/// Where run_labeling stops: after the data term (the Python module's
+/// data_costs), after the prior's cost table (prior_costs), or at the end.
+enum class Last_stage { data_term, prior, fine_solve };
+
+/// Intermediate results run_labeling hands out when the input asks for them
+/// (`Labeling_input::results`), for callers that run only the first stages.
+struct Stage_results
+{
+  std::vector<float> data_costs;  ///< \f$E_{data}\f$, faces x classes (filled when the data term ran)
+  std::vector<float> seen_area;   ///< visible pixel area per face (filled when the data term ran)
+  std::vector<float> prior_costs; ///< the prior's cost table, faces x classes; empty for `none`
+};
 
 /// The inputs of a labeling. A stage whose result is given is skipped: with
 /// `data_costs`, the data term; with `geometry`, the geometry stage.
@@ -46,6 +60,13 @@ struct Labeling_input
   const std::vector<Class_info>* classes = nullptr;
   /// Ground-truth face labels, for Histogram_source::ground_truth; null or empty: none.
   const std::vector<int>* ground_truth = nullptr;
+  /// The coarse labeling of the caller's own (one label per face); null: solved
+  /// when the prior needs it.
+  const std::vector<int>* coarse_labels = nullptr;
+  /// The last stage to run; before fine_solve the result has no labels.
+  Last_stage last_stage = Last_stage::fine_solve;
+  /// Where the intermediate results go; null: not kept.
+  Stage_results* results = nullptr;
 };
 
 /// Runs the stages. `report` of the result holds every stage's seconds;
