@@ -82,7 +82,7 @@ void write_rotated_scene(const fs::path& from, const fs::path& to, const Frame_c
   ply << "ply\nformat ascii 1.0\nelement vertex " << scene.mesh.number_of_vertices()
       << "\nproperty double x\nproperty double y\nproperty double z\nelement face " << scene.mesh.number_of_faces()
       << "\nproperty list uchar int vertex_indices\nend_header\n";
-  char text[128];
+  char text[512];
   for (const auto v : scene.mesh.vertices()) {
     const auto& p = scene.mesh.point(v);
     const Eigen::Vector3d X = c.Q * (Eigen::Vector3d(p.x(), p.y(), p.z()) + scene.origin) + c.b;

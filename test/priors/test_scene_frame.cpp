@@ -21,9 +21,7 @@ sml::View view(const Vector3d& up, const Vector3d& north, double heading, double
   const Vector3d east = up.cross(north);
   const Vector3d horizontal = std::cos(heading) * north + std::sin(heading) * east;
   const Vector3d forward = (std::cos(pitch) * horizontal - std::sin(pitch) * up).normalized();
-  Vector3d right = forward.cross(up);
-  if (right.norm() < 1e-9) right = forward.cross(north);  // straight down: any heading
-  right.normalize();
+  Vector3d right = horizontal.cross(up).normalized();  // level: horizontal whatever the pitch (also straight down)
   Vector3d down = forward.cross(right);
   const Eigen::AngleAxisd r(roll, forward);
   right = r * right;
