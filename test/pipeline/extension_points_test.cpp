@@ -135,8 +135,10 @@ TEST_F(Extension_points, a_custom_table_and_a_custom_callable_are_priors_too)
   o.prior = sml::custom_prior(
     "my local",
     [](const sml::Prior_input& in) {
+      sml::Local_prior_options local = in.options.local;
+      local.frame = sml::prior_frame(in);  // the scene's frame, as the built-in
       return sml::local_normal_prior(in.geometry.normals, in.geometry.centroids, in.coarse_labels, in.num_classes(),
-                                     in.options.local);
+                                     local);
     },
     true, sml::default_energy_weights(sml::Prior("local")));
   EXPECT_EQ(sml::label_scene(*scene, o).labels, reference->labels);
