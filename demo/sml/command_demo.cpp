@@ -43,7 +43,7 @@ Run add_demo_command(CLI::App& app)
     nlohmann::json report;
     report["command"] = "demo";
     report["parameters"] = labeling_options_json(o, result.report);
-    report["result"] = labeling_report_json(result.report);
+    report["result"] = labeling_report_json(result.report, o);
     write_json(label_dir / "report.json", report);
     log(std::string("2/3 labeled with the ") + prior_name(o.prior) + " prior: energy " + std::to_string(result.report.fine.energy) + " (" +
         std::to_string(clock.lap()) + " s)");

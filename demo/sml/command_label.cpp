@@ -10,10 +10,12 @@
 #include "number_checks.h"
 
 #include <sml/atomic_file.h>
+#include <sml/io/gltf_writer.h>
 #include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 
+#include <cstdio>
 #include <fstream>
 #include <tbb/info.h>
 #include <iostream>
@@ -55,12 +57,14 @@ Run add_label_command(CLI::App& app)
     Labeling_options o;
     std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
     std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
-    std::vector<double> up{o.up.x(), o.up.y(), o.up.z()};
+    std::vector<double> up;  // empty: from the cameras (Labeling_options::up zero)
     std::vector<std::string> orientations;
     std::string max_memory;
     std::string robust_agreement = o.robust.require_agreement ? "on" : "off";
     std::string robust_multiscale = o.robust.multiscale ? "on" : "off";
     bool overlays = false;
+    bool glb = false;  // labeled.glb and tileset.json
+    bool strict = false;
     std::string solver = solver_or_default(o.solver_backend).name;
     Segmentation_args seg;  // --images and --segmentation-model: scores from the photos, no likelihood file
   };
@@ -113,7 +117,9 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::IsMember(choices(o.histograms_from)))->capture_default_str();
   cmd->add_option("--orientation", a->orientations,
                  "Gravity prior: CLASS=up|down|horizontal|none, overrides classes.txt (repeatable)");
-  cmd->add_option("--up", a->up, "Up vector of the gravity prior")->expected(3)->capture_default_str();
+  cmd->add_option("--up", a->up,
+                  "Up vector of the gravity prior and of the priors' frame (default: from the cameras, else +Z)")
+    ->expected(3);
   cmd->add_option("--solver", a->solver,
                   "MRF solver: sml (alpha-expansion on Boost max-flow) or cgal (CGAL's alpha_expansion_graphcut, a "
                   "reference: it sweeps until no move helps and ignores --max-sweeps and --tolerance)")
@@ -127,6 +133,12 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--visibility", a->backend, "Visibility backend")
     ->check(CLI::IsMember(choices(o.data.visibility.backend)))->capture_default_str();
   cmd->add_flag("--cull-back-faces", o.data.visibility.cull_back_faces, "Facets facing away from a camera are not seen by it");
+  cmd->add_flag("--strict", a->strict,
+                "Refuse to repair the mesh (non-manifold edges or vertices, inconsistent orientation, repeated vertex "
+                "indices): exit 3 naming what would have been repaired, and write nothing");
+  cmd->add_flag("--glb", a->glb,
+                "Also write labeled.glb (glTF 2.0: class feature IDs, property table, vertex colours) and tileset.json "
+                "(3D Tiles 1.1), with the scene's crs.txt");
   cmd->add_flag("--overlays", a->overlays,
                 "Write overlays/<stem>.png per view: likelihood argmax | labeled mesh | disagreement");
   CLI::Option* images =
@@ -145,14 +157,21 @@ Run add_label_command(CLI::App& app)
 
   return [a, config]() {
     Stopwatch total, clock;
-    check_direction("--up", a->up);  // before any work: a usage error (exit 2)
+    if (!a->up.empty()) check_direction("--up", a->up);  // before any work: a usage error (exit 2)
     make_output_dir(a->out);
     Scene_read_options read_options;
     read_options.sparse_dir = a->cameras;
     read_options.require_likelihoods = a->seg.images.empty();
     if (!a->seg.images.empty() && a->seg.model.empty()) a->seg.model = default_segmentation_model;
     read_options.classes_file = classes_file_of(a->seg, a->scene, a->classes);
-    Scene scene = read_scene(a->scene, read_options);
+    read_options.strict = a->strict;
+    Mesh_read_report mesh_report;
+    Scene scene = read_scene(a->scene, read_options, &mesh_report);
+    const std::optional<Coordinate_reference_system> crs = a->glb ? read_scene_crs(a->scene) : std::nullopt;
+    // One line: what was repaired (internal; the outputs keep the file's vertices and faces) or found.
+    if (const std::string repairs = describe_mesh_repairs(mesh_report); !repairs.empty())
+      log(scene.mesh_path.string() +
+          (mesh_report.needs_repair() ? ": repaired for labeling, outputs keep the file's mesh: " : ": ") + repairs);
     std::shared_ptr<const Segmentation_model> segmentation;
     if (!a->seg.images.empty()) {
       segmentation = load_segmentation_model(a->seg, scene.classes);
@@ -186,7 +205,7 @@ Run add_label_command(CLI::App& app)
     o.robust.multiscale = a->robust_multiscale == "on";
     o.local.normalization = from_word(a->normalization, o.local.normalization);
     o.histograms_from = from_word(a->histograms_from, o.histograms_from);
-    o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
+    if (!a->up.empty()) o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
     o.data.visibility.backend = from_word(a->backend, o.data.visibility.backend);
     if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
     std::shared_ptr<const Network_likelihood_source> network;
@@ -228,6 +247,26 @@ Run add_label_command(CLI::App& app)
                          "unknown): the labels carry no information");
       std::cerr << "sml: warning: " << warnings.back() << std::endl;
     }
+    // The up direction: where it came from, and whether the cameras could be trusted.
+    {
+      char text[200];
+      std::snprintf(text, sizeof text, "up (%.4f, %.4f, %.4f) from %s: %zu views, %zu upright, median roll %.1f deg",
+                    r.up.up.x(), r.up.up.y(), r.up.up.z(), up_source_word(r.up.source), r.up.views, r.up.inliers,
+                    r.up.median_roll);
+      log(std::string(text) + "; " + r.up.note);
+      if (r.up.source == Up_source::fallback && r.up.views > 0) {
+        warnings.push_back("the cameras do not say where up is (" + r.up.note + "); pass --up X Y Z");
+        std::cerr << "sml: warning: " << warnings.back() << std::endl;
+      }
+    }
+    // A view without evidence among views with some (when none has any, the warning above says it once).
+    const bool some_evidence = !(r.faces > 0 && r.faces_without_evidence == r.faces);
+    for (std::size_t i = 0; some_evidence && i < r.views.size() && i < scene.views.size(); ++i)
+      if (r.views[i].used && r.views[i].visible_faces > 0 && !r.views[i].evidence) {
+        warnings.push_back("view '" + scene.views[i].name + "' (image " + std::to_string(scene.views[i].image_id) +
+                           ") has no class evidence (every score zero or unknown); it counts as seeing no face");
+        std::cerr << "sml: warning: " << warnings.back() << std::endl;
+      }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
@@ -238,11 +277,19 @@ Run add_label_command(CLI::App& app)
     solver_progress->finish();
     // All outputs or none: written into a staging folder, moved into --out at the end.
     Staged_output_folder staged(a->out);
-    staged.also_replaces({"overlays"});  // an older run's overlays go when this one writes none
+    // An older run's overlays (or GLB, or one of sml export's) go when this one writes none.
+    staged.also_replaces({"overlays", "labeled.glb", "tileset.json"});
     write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, result.labels, scene.classes,
                       result.posteriors);
     write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, result.labels, scene.classes);
     write_face_labels(staged.path("labels.txt"), result.labels);
+    if (a->glb) {
+      Gltf_write_options glb_options;
+      glb_options.crs = crs;
+      glb_options.generator = std::string("sml ") + SML_VERSION;
+      write_labeled_glb(staged.path("labeled.glb"), scene.mesh, scene.origin, result.labels, scene.classes, glb_options);
+      write_labeled_tileset(staged.path("tileset.json"), "labeled.glb", scene.mesh, scene.origin, glb_options);
+    }
     const std::vector<std::filesystem::path> overlays =
       a->overlays ? write_view_overlays(scene, result.labels, o.data.visibility, staged.staging())
                   : std::vector<std::filesystem::path>();
@@ -272,7 +319,8 @@ Run add_label_command(CLI::App& app)
                                   {"forward", t.network.forward},
                                   {"scores", t.network.scores}}}};
     }
-    report["result"] = labeling_report_json(r);
+    report["input_repairs"] = mesh_repairs_json(mesh_report, scene.mesh.number_of_vertices());
+    report["result"] = labeling_report_json(r, o);
     report["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
                          {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
                          {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},
@@ -288,6 +336,11 @@ Run add_label_command(CLI::App& app)
                          {"labeled_obj", (a->out / "labeled.obj").string()},
                          {"labeled_mtl", (a->out / "labeled.mtl").string()},
                          {"labels", (a->out / "labels.txt").string()}};
+    if (a->glb) {
+      report["outputs"]["labeled_glb"] = (a->out / "labeled.glb").string();
+      report["outputs"]["tileset"] = (a->out / "tileset.json").string();
+      if (crs) report["inputs"]["crs"] = {{"file", crs->source.string()}, {"definition", crs->definition}};
+    }
     if (a->overlays) {
       report["outputs"]["overlays"] = nlohmann::json::array();
       for (const std::filesystem::path& p : overlays)

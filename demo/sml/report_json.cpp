@@ -46,7 +46,7 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
     j[prior.name] = p;
   }
   j["histograms_from"] = word(o.histograms_from);
-  j["up"] = {o.up.x(), o.up.y(), o.up.z()};
+  j["up"] = o.up.isZero(0.0) ? nlohmann::json("cameras") : nlohmann::json({o.up.x(), o.up.y(), o.up.z()});
   j["solver"] = solver_or_default(o.solver_backend).name;
   j["max_sweeps"] = o.solver.max_sweeps;
   j["tolerance"] = o.solver.relative_tolerance;
@@ -56,7 +56,7 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
   return j;
 }
 
-nlohmann::json labeling_report_json(const Labeling_report& r)
+nlohmann::json labeling_report_json(const Labeling_report& r, const Labeling_options& o)
 {
   nlohmann::json j;
   j["faces"] = r.faces;
@@ -72,6 +72,7 @@ nlohmann::json labeling_report_json(const Labeling_report& r)
                      {"height", v.height},
                      {"covered_pixels", v.covered_pixels},
                      {"visible_faces", v.visible_faces},
+                     {"evidence", v.evidence},
                      {"subpixel_faces", v.subpixel_faces}});
   j["views"] = views;
   j["coarse"] = solve_json(r.coarse);
@@ -80,11 +81,57 @@ nlohmann::json labeling_report_json(const Labeling_report& r)
                       {"grid", {r.local.grid_dims[0], r.local.grid_dims[1], r.local.grid_dims[2]}},
                       {"counted_faces", r.local.counted_faces},
                       {"histogram_bytes", r.local.histogram_bytes}};
+  const auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json({v.x(), v.y(), v.z()}); };
+  j["up"] = {{"direction", vec(r.up.up)},
+             {"source", up_source_word(r.up.source)},
+             {"cameras_estimate", vec(r.up.cameras_up)},
+             {"trusted", r.up.trusted},
+             {"views", r.up.views},
+             {"upright_views", r.up.inliers},
+             {"mean_resultant_length", r.up.mean_resultant_length},
+             {"median_angle_degrees", r.up.median_angle},
+             {"max_angle_degrees", r.up.max_angle},
+             {"median_roll_degrees", r.up.median_roll},
+             {"max_roll_degrees", r.up.max_roll},
+             {"note", r.up.note}};
+  j["frame"] = {{"e1", vec(r.frame.e1)}, {"e2", vec(r.frame.e2)}, {"up", vec(r.frame.up)},
+                {"reference", r.frame.reference}, {"wall_alignment", r.frame.wall_alignment}};
   j["energy"] = {{"total", r.total_energy},
                  {"data", r.data_energy},
                  {"prior", r.prior_energy},
                  {"disc", r.disc_energy},
                  {"smooth", r.smooth_energy}};
+  if (o.method == Labeling_method::argmax) {
+    // No MRF, no energy: null, not 0.
+    for (const char* solve : {"coarse", "fine"}) {
+      j[solve]["initial_energy"] = nullptr;
+      j[solve]["energy"] = nullptr;
+    }
+    for (auto& term : j["energy"]) term = nullptr;
+  }
+  return j;
+}
+
+nlohmann::json mesh_repairs_json(const Mesh_read_report& r, std::size_t mesh_vertices)
+{
+  const auto first = [](std::size_t i) { return i == Mesh_read_report::none ? nlohmann::json() : nlohmann::json(i); };
+  nlohmann::json j;
+  j["repaired"] = r.needs_repair();
+  j["file_vertices"] = r.num_points;
+  j["file_polygons"] = r.num_polygons;
+  j["faces"] = r.num_triangles;
+  j["internal_vertices"] = mesh_vertices;  // the repaired mesh's; the outputs have the file's
+  j["non_manifold_edges"] = r.non_manifold_edges;
+  j["non_manifold_vertices"] = r.non_manifold_vertices;
+  j["vertices_duplicated"] = r.duplicated_vertices;
+  j["faces_reversed"] = r.reversed_faces;
+  j["repeated_index_faces"] = r.repeated_index_faces;
+  j["vertices_copied"] = r.copied_vertices;
+  j["first_non_manifold_edge"] = r.non_manifold_edges > 0 ? nlohmann::json(r.first_non_manifold_edge) : nlohmann::json();
+  j["first_non_manifold_vertex"] = first(r.first_non_manifold_vertex);
+  j["first_reversed_face"] = first(r.first_reversed_face);
+  j["first_repeated_index_face"] = first(r.first_repeated_index_face);
+  j["found_not_repaired"] = {{"zero_area_faces", r.zero_area_faces}, {"coincident_vertices", r.coincident_vertices}};
   return j;
 }
 

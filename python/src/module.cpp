@@ -52,7 +52,7 @@ py::array_t<T> to_numpy(std::vector<T>&& values, std::vector<py::ssize_t> shape)
 struct Result
 {
   py::array labels, posteriors;
-  double energy = 0;
+  py::object energy = py::none();  ///< None with method='argmax' (no energy)
   py::dict report;
 };
 
@@ -75,12 +75,12 @@ Result make_result(Scene_labeling&& labeling, const Labeling_options& o, std::si
   const std::size_t F = labeling.labels.size();
   nlohmann::json report;
   report["parameters"] = cli::labeling_options_json(o, labeling.report);
-  report["result"] = cli::labeling_report_json(labeling.report);
+  report["result"] = cli::labeling_report_json(labeling.report, o);
   const Labeling_report& lr = labeling.report;
   report["seconds"] = {{"data_term", lr.data_seconds}, {"graph", lr.graph_seconds}, {"coarse", lr.coarse_seconds},
                        {"prior", lr.prior_seconds},    {"histograms", lr.histogram_seconds},
                        {"fine", lr.fine_seconds}};
-  r.energy = lr.total_energy;
+  if (o.method != Labeling_method::argmax) r.energy = py::float_(lr.total_energy);
   r.report = json_to_python(report.dump()).cast<py::dict>();
   if (report_out) *report_out = std::move(report);
   r.labels = to_numpy(std::move(labeling.labels), {py::ssize_t(F)});
@@ -204,9 +204,10 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
 }
 
 Scene_read_options read_options_of(py::object cameras, py::object classes_file, bool require_likelihoods,
-                                   bool read_ground_truth)
+                                   bool read_ground_truth, bool strict)
 {
   Scene_read_options r;
+  r.strict = strict;
   if (!cameras.is_none()) r.sparse_dir = cameras.cast<std::filesystem::path>();
   if (!classes_file.is_none()) r.classes_file = classes_file.cast<std::filesystem::path>();
   r.require_likelihoods = require_likelihoods;
@@ -215,9 +216,9 @@ Scene_read_options read_options_of(py::object cameras, py::object classes_file, 
 }
 
 Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py::object classes_file,
-                       bool require_likelihoods, bool read_ground_truth)
+                       bool require_likelihoods, bool read_ground_truth, bool strict)
 {
-  const Scene_read_options r = read_options_of(cameras, classes_file, require_likelihoods, read_ground_truth);
+  const Scene_read_options r = read_options_of(cameras, classes_file, require_likelihoods, read_ground_truth, strict);
   Py_scene s;
   {
     py::gil_scoped_release release;
@@ -228,7 +229,7 @@ Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py
 
 Result label_scene_py(py::object scene_or_path, py::object out, py::object likelihoods, py::object cameras,
                       py::object classes_file, py::object images, py::object segmentation_model, py::object class_map,
-                      py::object max_memory, py::kwargs kwargs)
+                      py::object max_memory, bool strict, py::kwargs kwargs)
 {
   const auto start = std::chrono::steady_clock::now();
   // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
@@ -244,7 +245,7 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
     scene = scene_or_path.cast<Py_scene&>().scene;
     used_classes_file = scene->root / "classes.txt";
   } else {
-    const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none() && !from_photos, true);
+    const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none() && !from_photos, true, strict);
     const auto path = scene_or_path.cast<std::filesystem::path>();
     used_classes_file = r.classes_file.empty() ? path / "classes.txt" : r.classes_file;
     py::gil_scoped_release release;
@@ -308,7 +309,7 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
         const auto t = std::chrono::steady_clock::now();
         nlohmann::json partial;
         partial["parameters"] = cli::labeling_options_json(o, labeling.report);
-        partial["result"] = cli::labeling_report_json(labeling.report);
+        partial["result"] = cli::labeling_report_json(labeling.report, o);
         const Labeling_report& r = labeling.report;
         partial["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
                               {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
@@ -444,7 +445,7 @@ PYBIND11_MODULE(_sml, m)
     .def(py::init([](const std::string& model, int width, int height, std::vector<double> params, int id) {
            Camera c;
            if (!parse_camera_model(model, c.model))
-             throw Input_error("model", "'" + model + "', expected SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, RADIAL or OPENCV");
+             throw Input_error("model", "'" + model + "', expected " + camera_model_list());
            if (int(params.size()) != camera_model_num_params(c.model))
              throw Input_error("params", std::to_string(params.size()) + " values, camera model " + model + " has " +
                                            std::to_string(camera_model_num_params(c.model)));
@@ -453,10 +454,13 @@ PYBIND11_MODULE(_sml, m)
            return c;
          }),
          py::arg("model"), py::arg("width"), py::arg("height"), py::arg("params"), py::arg("id") = 0,
-         "Camera(model, width, height, params, id=0): model is COLMAP's name (PINHOLE, OPENCV, ...).")
+         "Camera(model, width, height, params, id=0): model is COLMAP's name (SIMPLE_PINHOLE, PINHOLE, SIMPLE_RADIAL, "
+         "RADIAL, OPENCV, OPENCV_FISHEYE, FULL_OPENCV, FOV, SIMPLE_RADIAL_FISHEYE, RADIAL_FISHEYE, THIN_PRISM_FISHEYE), "
+         "params in COLMAP's order.")
     .def_property("model", [](const Camera& c) { return std::string(camera_model_name(c.model)); },
                   [](Camera& c, const std::string& name) {
-                    if (!parse_camera_model(name, c.model)) throw Input_error("model", "unknown camera model " + name);
+                    if (!parse_camera_model(name, c.model))
+                      throw Input_error("model", "unknown camera model " + name + ", expected " + camera_model_list());
                   }, "COLMAP model name")
     .def_readwrite("id", &Camera::id)
     .def_readwrite("width", &Camera::width)
@@ -578,18 +582,21 @@ PYBIND11_MODULE(_sml, m)
   py::class_<Result>(m, "Result", "What a labeling returns.")
     .def_readonly("labels", &Result::labels, "(F,) int32 class per face")
     .def_readonly("posteriors", &Result::posteriors, "(F, C) float32 normalised data-term posteriors")
-    .def_readonly("energy", &Result::energy, "total energy of the labeling (report['result']['energy'])")
+    .def_readonly("energy", &Result::energy,
+                  "total energy of the labeling (report['result']['energy']), None with method='argmax'")
     .def_readonly("report", &Result::report, "the report as a dict (report.json's parameters, result, seconds)")
     .def("__repr__", [](const Result& r) {
-      return "sml.Result(" + std::to_string(r.labels.size()) + " faces, energy " + std::to_string(r.energy) + ")";
+      return "sml.Result(" + std::to_string(r.labels.size()) + " faces, energy " + py::repr(r.energy).cast<std::string>() + ")";
     });
 
   m.def("read_scene", &read_scene_py, py::arg("path"), py::kw_only(), py::arg("cameras") = py::none(),
         py::arg("classes") = py::none(), py::arg("require_likelihoods") = true,
-        py::arg("read_ground_truth") = true,
-        "read_scene(path, *, cameras=None, classes=None, require_likelihoods=True, read_ground_truth=True) -> Scene\n\n"
+        py::arg("read_ground_truth") = true, py::arg("strict") = false,
+        "read_scene(path, *, cameras=None, classes=None, require_likelihoods=True, read_ground_truth=True, "
+        "strict=False) -> Scene\n\n"
         "Loads a scene folder (doc/scene_format.md): mesh, classes.txt, the COLMAP model (text or binary) of "
-        "sparse/ or `cameras`, and the paths of likelihoods/ and gt/. Raises InputError for a bad file.");
+        "sparse/ or `cameras`, and the paths of likelihoods/ and gt/. Raises InputError for a bad file, and with "
+        "strict=True (`sml label --strict`) for a mesh that would need a repair.");
 
   m.def("label", &label_arrays, py::arg("vertices"), py::arg("faces"), py::arg("views"), py::arg("classes"),
         py::kw_only(), py::arg("likelihoods") = py::none(), py::arg("ground_truth") = py::none(),
@@ -606,9 +613,10 @@ PYBIND11_MODULE(_sml, m)
   m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),
         py::arg("images") = py::none(), py::arg("segmentation_model") = py::none(), py::arg("class_map") = py::none(),
-        py::arg("max_memory") = py::none(),
+        py::arg("max_memory") = py::none(), py::arg("strict") = false,
         "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, images=None, "
-        "segmentation_model=None, class_map=None, max_memory=None, **options) -> Result\n\n"
+        "segmentation_model=None, class_map=None, max_memory=None, strict=False, **options) -> Result\n\n"
+        "strict: `sml label --strict`, a scene folder's mesh that would need a repair raises InputError.\n"
         "max_memory: bytes or '8G', '500M' (`sml label --max-memory`; default 80% of RAM): a job whose estimated peak "
         "exceeds it raises MemoryError before any work.\n"
         "images: the photos' folder (`sml label --images`): the segmentation network (segmentation_model, a model "

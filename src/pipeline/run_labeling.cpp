@@ -102,7 +102,8 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   t0 = Clock::now();
   std::vector<float> prior;
   if (prior_entry.costs) {
-    const Prior_input input{g, coarse, data_costs, classes, ground_truth, options};
+    report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
+    const Prior_input input{g, coarse, data_costs, classes, ground_truth, options, &report.frame};
     prior = prior_entry.costs(input, report);
     if (!prior.empty() && prior.size() != F * std::size_t(C))
       throw std::invalid_argument("prior '" + prior_entry.name + "' returned " + std::to_string(prior.size()) +
@@ -110,9 +111,9 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   }
   report.prior_seconds = seconds_since(t0);
   stage_done(options, "prior");
-
   if (in.results) in.results->prior_costs = in.last_stage == Last_stage::prior ? std::move(prior) : prior;
   if (in.last_stage == Last_stage::prior) return {};
+
   // Fine labeling: every term.
   t0 = Clock::now();
   std::vector<float> unary = data_costs;
@@ -178,6 +179,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   options.prior.entry();  // an unknown prior fails before any work
   Scene_labeling out;
   Labeling_report& report = out.report;
+  report.up = labeling_up(options.up, in.views);  // the user's, else the cameras'
 
   std::optional<Class_evidence> evidence;
   std::vector<float> own_costs;
