@@ -163,6 +163,25 @@ private:
   Eigen::Matrix3d m_points = Eigen::Matrix3d::Identity(), m_directions = Eigen::Matrix3d::Identity();
 };
 
+// The per-axis median of the centroids in the frame (the upper median of an
+// even count): deterministic, and moved by k far faces by at most k ranks.
+Eigen::Vector3d median_centroid(const std::vector<Eigen::Vector3d>& centroids, const Frame_map& map)
+{
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  if (centroids.empty()) return m;
+  std::vector<double> values(centroids.size());
+  for (int a = 0; a < 3; ++a) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, centroids.size(), 1 << 14),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                        for (std::size_t f = r.begin(); f != r.end(); ++f) values[f] = map.point(centroids[f])[a];
+                      });
+    const auto mid = values.begin() + std::ptrdiff_t(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    m[a] = *mid;
+  }
+  return m;
+}
+
 Centroid_box centroid_box(const std::vector<Eigen::Vector3d>& centroids, const Frame_map& map)
 {
   return tbb::parallel_reduce(
@@ -263,12 +282,25 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
     if (!(d > 0.0)) d = 1.0; // all centroids at one point: a single cell of any size
     h.origin = box.lo;
     h.cell_size = d;
+    // In the scene frame, a cell is centred on the per-axis median of the
+    // centroids (frame coordinates): the lattice then rotates with the scene,
+    // is the same for the four reference directions the modulo-90-degree
+    // folding leaves (a cubic lattice is mapped onto itself by a quarter turn
+    // about a cell's vertical axis), and, unlike the box's centre, does not
+    // move when a few far faces widen the box (issue 16's far components).
+    const Eigen::Vector3d centre = map.active() ? median_centroid(centroids, map) : Eigen::Vector3d::Zero();
     double num_grid_cells = 1.0;
     for (int a = 0; a < 3; ++a) {
-      const double n = std::floor(extent[a] / d) + 1.0;
+      double n = std::floor(extent[a] / d) + 1.0;
+      if (map.active()) {
+        // Cell j covers [centre + (j - 1/2) d, centre + (j + 1/2) d).
+        const double j_lo = std::floor((box.lo[a] - centre[a]) / d + 0.5);
+        const double j_hi = std::floor((box.hi[a] - centre[a]) / d + 0.5);
+        n = j_hi - j_lo + 1.0;
+        h.origin[a] = centre[a] + (j_lo - 0.5) * d;
+      }
       num_grid_cells *= n;
       h.grid_dims[a] = static_cast<std::int64_t>(std::min(n, 4.0e18));
-      if (map.active()) h.origin[a] = 0.5 * (box.lo[a] + box.hi[a]) - 0.5 * n * d;
     }
     if (num_grid_cells > 4.0e18) {
       // The smallest edge that keeps the lattice within the bound, for the message.

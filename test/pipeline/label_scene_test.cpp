@@ -163,7 +163,9 @@ TEST_F(Labeling_street, energies_decrease_and_beat_the_argmax_labels_on_the_same
   std::vector<int> coarse_labels;
   sml::alpha_expansion(coarse, coarse_labels, o.solver);
   ASSERT_EQ(o.prior, sml::Prior_kind::local);  // the default: the paper's local histograms
-  const std::vector<float> prior = sml::local_normal_prior(g.normals, g.centroids, coarse_labels, C, o.local);
+  sml::Local_prior_options local = o.local;
+  local.frame = r.frame;  // the scene frame the pipeline computed (report.json's result.frame)
+  const std::vector<float> prior = sml::local_normal_prior(g.normals, g.centroids, coarse_labels, C, local);
   sml::Potts_problem fine = coarse;
   for (std::size_t i = 0; i < fine.unary.size(); ++i) fine.unary[i] = costs[i] + float(r.weights.mu1) * prior[i];
   fine.weights = sml::potts_edge_weights(g.adjacency, g.normals, r.weights.mu2, r.weights.mu3);

@@ -23,6 +23,7 @@
 //    to the translated scene's (same origin, same recentred coordinates).
 #include "robustness/robustness_util.h"
 
+#include <sml/error.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 #include <sml/synth/synthesize.h>
@@ -185,6 +186,20 @@ TEST(Far_vertices_labels, UnusedVerticesAndFarComponentsChangeNoLabel)
       const fs::path component = write_scene("component", w, zero, far,
                                              {{n, n + 1, n + 2}, {n, n + 2, n + 3}, {n + 4, n + 5, n + 6}, {n + 4, n + 6, n + 7}});
       for (std::size_t k = 1; k < variants.size(); ++k) {
+        if (variants[k] == "local, fixed cell" && d >= 1e8) {
+          // The lattice is in the scene frame (issue 17), whose horizontal axes
+          // follow the walls: here 0.07 degrees off the file's x, so the
+          // component 1e8 along x spans 1.3e5 along e2 too, and cells of 5
+          // would number more than 4e18, the bound of the lattice's 64-bit
+          // keys. That is said, naming the option, not labeled wrongly.
+          try {
+            labels_of(component, backend, variants[k]);
+            ADD_FAILURE() << "far components at " << at << ": expected the lattice bound's Option_error";
+          } catch (const sml::Option_error& e) {
+            EXPECT_NE(std::string(e.what()).find("too small for the scene"), std::string::npos) << e.what();
+          }
+          continue;
+        }
         const Labels c = labels_of(component, backend, variants[k]);
         EXPECT_TRUE(same_posteriors(reference[k], c)) << "far components at " << at << ", " << variants[k];
         EXPECT_EQ(differing(reference[k].labels, c.labels), 0u) << "far components at " << at << ", " << variants[k];

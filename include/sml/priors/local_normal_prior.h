@@ -84,9 +84,10 @@ struct Local_prior_options
   /// paper. Set (the pipeline sets scene_frame()): normals and centroids are
   /// taken in the frame (azimuth around its up from e1, inclination from up,
   /// lattice axes e1, e2, up), and three things make the labels independent
-  /// of the file's frame: the lattice is centred on the centroids' box (so it
-  /// maps onto itself when e1 is any of the four Manhattan candidates or
-  /// changes sign); e1 lies in the middle of an azimuth bin (walls along it,
+  /// of the file's frame: a lattice cell is centred on the per-axis median of
+  /// the centroids in the frame (so the lattice maps onto itself when e1 is
+  /// any of the four Manhattan candidates or changes sign, and a few far faces
+  /// do not move it); e1 lies in the middle of an azimuth bin (walls along it,
   /// and along e2 when the bin count is divisible by 4, are not cut by a bin
   /// boundary); and frame components of a normal below 1e-9 of its largest
   /// are taken as 0 (a flat ground facet or a vertical wall stays in one bin
