@@ -10,7 +10,10 @@ pybind11_add_module(sml_python MODULE NO_EXTRAS
   # report.json's layout, shared with the sml program (no copy of it here).
   ${PROJECT_SOURCE_DIR}/demo/sml/report_json.cpp
   # --max-memory's estimate, the program's.
-  ${PROJECT_SOURCE_DIR}/demo/sml/memory_estimate.cpp)
+  ${PROJECT_SOURCE_DIR}/demo/sml/memory_estimate.cpp
+  # --overlays' pictures, the program's.
+  ${PROJECT_SOURCE_DIR}/demo/sml/view_overlays.cpp
+  ${PROJECT_SOURCE_DIR}/demo/sml/progress.cpp)
 set_target_properties(sml_python PROPERTIES
   OUTPUT_NAME _sml
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/sml)

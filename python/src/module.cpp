@@ -5,6 +5,8 @@
 #include "option_names.h"  // the program's words of the options
 #include "report_json.h"   // report.json's pieces, shared with the sml program
 #include "memory_estimate.h"  // --max-memory, as the program estimates it
+#include "command.h"          // the program's log (silent here)
+#include "view_overlays.h"    // --overlays, the program's pictures
 
 #include <CLI/CLI.hpp>  // parse_memory_size reports with CLI::ValidationError
 
@@ -14,6 +16,8 @@
 #include <sml/evaluation.h>
 #include <sml/io/obj_export.h>
 #include <sml/internal/run_labeling.h>
+#include <sml/io/crs.h>
+#include <sml/io/gltf_writer.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
@@ -34,6 +38,22 @@
 #include <optional>
 
 namespace py = pybind11;
+
+// The program's log and progress bars (demo/sml/progress.cpp, used by the
+// overlays): silent in the module; a script reports through `progress=`.
+namespace sml::cli {
+Global_options& global_options()
+{
+  static Global_options options = [] {
+    Global_options o;
+    o.quiet = true;
+    return o;
+  }();
+  return options;
+}
+void log(const std::string&) {}
+void log_verbose(const std::string&) {}
+} // namespace sml::cli
 using namespace sml;
 using namespace sml::python;
 
@@ -119,9 +139,17 @@ void check_views_have_scores(const std::vector<View>& views, const std::shared_p
 }
 
 /// The outputs of `sml label` (labeled.ply, labeled.obj/.mtl, labels.txt, report.json), all or none.
+/// The optional outputs of `sml label` (--glb, --overlays).
+struct Extra_outputs
+{
+  bool glb = false;
+  bool overlays = false;
+  Visibility_options visibility;  ///< how the overlays render the mesh (the data term's)
+};
+
 void write_label_outputs(const std::filesystem::path& out, const Scene& scene, const std::vector<Class_info>& classes,
                          const std::vector<int>& labels, const std::vector<float>& posteriors, nlohmann::json report,
-                         const std::filesystem::path& classes_file)
+                         const std::filesystem::path& classes_file, const Extra_outputs& extra)
 {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
@@ -131,6 +159,15 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
   write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, labels, classes, posteriors);
   write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, labels, classes);
   write_face_labels(staged.path("labels.txt"), labels);
+  staged.also_replaces({"overlays", "labeled.glb", "tileset.json"});  // an older run's go when this one writes none
+  if (extra.glb) {
+    Gltf_write_options glb_options;
+    glb_options.crs = read_scene_crs(scene.root);
+    glb_options.generator = "sml (Python module)";
+    write_labeled_glb(staged.path("labeled.glb"), scene.mesh, scene.origin, labels, classes, glb_options);
+    write_labeled_tileset(staged.path("tileset.json"), "labeled.glb", scene.mesh, scene.origin, glb_options);
+  }
+  if (extra.overlays) cli::write_view_overlays(scene, labels, extra.visibility, staged.staging());
   nlohmann::json j;
   j["command"] = "label";
   j["interface"] = "python";
@@ -147,6 +184,11 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
                   {"labeled_obj", (out / "labeled.obj").string()},
                   {"labeled_mtl", (out / "labeled.mtl").string()},
                   {"labels", (out / "labels.txt").string()}};
+  if (extra.glb) {
+    j["outputs"]["labeled_glb"] = (out / "labeled.glb").string();
+    j["outputs"]["tileset"] = (out / "tileset.json").string();
+  }
+  if (extra.overlays) j["outputs"]["overlays"] = (out / "overlays").string();
   write_file_atomically(staged.path("report.json"), j.dump(2) + "\n");
   staged.commit();
 }
@@ -229,7 +271,7 @@ Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py
 
 Result label_scene_py(py::object scene_or_path, py::object out, py::object likelihoods, py::object cameras,
                       py::object classes_file, py::object images, py::object segmentation_model, py::object class_map,
-                      py::object max_memory, bool strict, py::kwargs kwargs)
+                      py::object max_memory, bool strict, bool glb, bool overlays, py::kwargs kwargs)
 {
   const auto start = std::chrono::steady_clock::now();
   // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
@@ -317,7 +359,7 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
                               {"fine", r.fine_seconds}};
         cancel->check();
         write_label_outputs(*out_dir, *scene, classes, labeling.labels, labeling.posteriors, partial,
-                            used_classes_file);
+                            used_classes_file, Extra_outputs{glb, overlays, o.data.visibility});
         write_seconds = seconds_since(t);
       }
     },
@@ -613,9 +655,13 @@ PYBIND11_MODULE(_sml, m)
   m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),
         py::arg("images") = py::none(), py::arg("segmentation_model") = py::none(), py::arg("class_map") = py::none(),
-        py::arg("max_memory") = py::none(), py::arg("strict") = false,
+        py::arg("max_memory") = py::none(), py::arg("strict") = false, py::arg("glb") = false,
+        py::arg("overlays") = false,
         "label_scene(scene, *, out=None, likelihoods=None, cameras=None, classes=None, images=None, "
-        "segmentation_model=None, class_map=None, max_memory=None, strict=False, **options) -> Result\n\n"
+        "segmentation_model=None, class_map=None, max_memory=None, strict=False, glb=False, overlays=False, "
+        "**options) -> Result\n\n"
+        "glb, overlays (with out): `sml label --glb` (labeled.glb and tileset.json) and `--overlays` "
+        "(overlays/<stem>.png per view: likelihood argmax | labeled mesh | disagreement).\n"
         "strict: `sml label --strict`, a scene folder's mesh that would need a repair raises InputError.\n"
         "max_memory: bytes or '8G', '500M' (`sml label --max-memory`; default 80% of RAM): a job whose estimated peak "
         "exceeds it raises MemoryError before any work.\n"

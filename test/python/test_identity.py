@@ -86,3 +86,30 @@ def test_write_labeled_ply_equals_program(street, tmp_path):
     sml.write_labeled_ply(str(tmp_path / "mine.ply"), scene.vertices, scene.faces, r.labels, scene.classes,
                           posteriors=r.posteriors, origin=scene.origin)
     assert filecmp.cmp(tmp_path / "program" / "labeled.ply", tmp_path / "mine.ply", shallow=False)
+
+
+def test_label_scene_glb_and_overlays_are_the_programs(scene_dirs, tmp_path):
+    """label_scene(glb=True, overlays=True) writes what `sml label --glb --overlays` writes: the same overlay
+    pictures byte for byte, and a GLB whose binary chunk (positions, colours, feature IDs) is the program's
+    (the JSON chunk differs only in the generator's name)."""
+    scene_dir = scene_dirs("street")
+    run_program("label", "--scene", scene_dir, "--out", tmp_path / "program", "--glb", "--overlays")
+    sml.label_scene(str(scene_dir), out=str(tmp_path / "python"), glb=True, overlays=True)
+    program, python = tmp_path / "program", tmp_path / "python"
+    pictures = sorted(p.name for p in (program / "overlays").iterdir())
+    assert pictures and pictures == sorted(p.name for p in (python / "overlays").iterdir())
+    for name in pictures:
+        assert filecmp.cmp(program / "overlays" / name, python / "overlays" / name, shallow=False), name
+
+    def chunks(path):
+        data = path.read_bytes()
+        assert data[:4] == b"glTF" and int.from_bytes(data[8:12], "little") == len(data)
+        json_length = int.from_bytes(data[12:16], "little")
+        return data[20:20 + json_length], data[20 + json_length + 8:]
+
+    assert chunks(program / "labeled.glb")[1] == chunks(python / "labeled.glb")[1]
+    assert (python / "tileset.json").exists()
+    assert filecmp.cmp(program / "labels.txt", python / "labels.txt", shallow=False)
+    # A later run without them removes them (the output set is the run's).
+    sml.label_scene(str(scene_dir), out=str(python))
+    assert not (python / "labeled.glb").exists() and not (python / "overlays").exists()
