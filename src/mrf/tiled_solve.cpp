@@ -1,0 +1,482 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A Potts problem solved in tiles, then seam strips (tiled_solve.h, doc/scale_out.md).
+#include <sml/mrf/tiled_solve.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <numeric>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+namespace sml {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr std::uint32_t npos = std::numeric_limits<std::uint32_t>::max();
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Division rounded towards minus infinity (cells may have negative coordinates).
+std::int32_t floor_div(std::int32_t a, std::int32_t b)
+{
+  const std::int32_t q = a / b;
+  return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+
+/// Lexicographic (z, y, x) order of blocks and cells.
+bool zyx_less(const Cell_coordinates& a, const Cell_coordinates& b)
+{
+  if (a[2] != b[2]) return a[2] < b[2];
+  if (a[1] != b[1]) return a[1] < b[1];
+  return a[0] < b[0];
+}
+
+struct Zyx_less
+{
+  bool operator()(const Cell_coordinates& a, const Cell_coordinates& b) const { return zyx_less(a, b); }
+};
+
+/// A node-sized scratch array per thread, reset after use (only the touched
+/// entries), so that a region costs its own size, not the problem's.
+class Node_scratch
+{
+public:
+  explicit Node_scratch(std::size_t num_nodes) : m_pool([num_nodes] { return std::vector<std::uint32_t>(num_nodes, npos); }) {}
+  std::vector<std::uint32_t>& local() { return m_pool.local(); }
+
+private:
+  tbb::enumerable_thread_specific<std::vector<std::uint32_t>> m_pool;
+};
+
+Potts_problem restrict_with(const Potts_problem& problem, const Potts_incidence& incidence,
+                            const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
+                            std::vector<std::uint32_t>& local)
+{
+  const std::size_t L = std::size_t(problem.num_labels);
+  Potts_problem sub;
+  sub.num_nodes = region.size();
+  sub.num_labels = problem.num_labels;
+  sub.unary.resize(region.size() * L);
+  for (std::size_t i = 0; i < region.size(); ++i) {
+    local[region[i]] = std::uint32_t(i);
+    std::copy_n(problem.unary.data() + std::size_t(region[i]) * L, L, sub.unary.data() + i * L);
+  }
+  std::vector<std::uint32_t> kept;
+  for (std::size_t i = 0; i < region.size(); ++i) {
+    const std::uint32_t v = region[i];
+    for (std::size_t k = incidence.offsets[v]; k < incidence.offsets[v + 1]; ++k) {
+      const std::uint32_t e = incidence.edges[k];
+      const std::uint32_t u = problem.edges[e][0] == v ? problem.edges[e][1] : problem.edges[e][0];
+      if (local[u] != npos) {
+        if (u >= v) kept.push_back(e);  // each inner edge once (a self-loop is listed once)
+        continue;
+      }
+      // u is fixed: w [l_v != l_u] is w for every label of v but l_u.
+      const double w = problem.weights[e];
+      const int lu = labels[u];
+      double* row = sub.unary.data() + i * L;
+      for (int l = 0; l < problem.num_labels; ++l)
+        if (l != lu) row[l] += w;
+    }
+  }
+  std::sort(kept.begin(), kept.end());
+  sub.edges.resize(kept.size());
+  sub.weights.resize(kept.size());
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    const auto& e = problem.edges[kept[k]];
+    sub.edges[k] = {local[e[0]], local[e[1]]};
+    sub.weights[k] = problem.weights[kept[k]];
+  }
+  for (const std::uint32_t v : region) local[v] = npos;
+  return sub;
+}
+
+Region_solve solve_with(const Potts_problem& problem, const Potts_incidence& incidence,
+                        const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
+                        const Potts_solver& solver, const Alpha_expansion_options& options, Solve_stage stage,
+                        std::vector<std::uint32_t>& local)
+{
+  const Potts_problem sub = restrict_with(problem, incidence, region, labels, local);
+  Region_solve out;
+  out.labels.resize(region.size());
+  for (std::size_t i = 0; i < region.size(); ++i) out.labels[i] = labels[region[i]];
+  out.result = solver.solve(sub, out.labels, options, stage);
+  if (out.labels.size() != region.size())
+    throw std::invalid_argument("tiled_solve: solver '" + solver.name + "' returned " +
+                                std::to_string(out.labels.size()) + " labels for a region of " +
+                                std::to_string(region.size()) + " nodes");
+  return out;
+}
+
+void check_region(const Potts_problem& problem, const std::vector<std::uint32_t>& region)
+{
+  for (std::size_t i = 0; i < region.size(); ++i)
+    if (region[i] >= problem.num_nodes || (i > 0 && region[i] <= region[i - 1]))
+      throw std::invalid_argument("tiled_solve: a region's nodes must be increasing node indices");
+}
+
+} // namespace
+
+Tile_plan make_tile_plan(std::vector<Cell_coordinates> node_cells, int tile_size)
+{
+  if (tile_size < 1) throw std::invalid_argument("make_tile_plan: tile_size must be >= 1, got " + std::to_string(tile_size));
+  if (node_cells.size() >= npos) throw std::invalid_argument("make_tile_plan: more than 2^32 - 2 nodes");
+  Tile_plan plan;
+  plan.tile_size = tile_size;
+  plan.node_cells = std::move(node_cells);
+  const std::size_t n = plan.node_cells.size();
+  const auto block_of = [tile_size](const Cell_coordinates& c) {
+    return Cell_coordinates{floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)};
+  };
+  // The distinct blocks, in (z, y, x) order; a node's tile is its block's rank.
+  std::map<Cell_coordinates, std::uint32_t, Zyx_less> blocks;
+  Cell_coordinates last{0, 0, 0};
+  bool have_last = false;
+  for (std::size_t v = 0; v < n; ++v) {
+    const Cell_coordinates b = block_of(plan.node_cells[v]);
+    if (have_last && b == last) continue;  // neighbouring nodes are mostly in one tile
+    blocks.emplace(b, 0);
+    last = b;
+    have_last = true;
+  }
+  plan.tiles.reserve(blocks.size());
+  for (auto& [b, index] : blocks) {
+    index = std::uint32_t(plan.tiles.size());
+    plan.tiles.push_back(b);
+  }
+  plan.node_tile.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t v = r.begin(); v != r.end(); ++v) {
+      const Cell_coordinates b = block_of(plan.node_cells[v]);
+      plan.node_tile[v] = std::uint32_t(std::lower_bound(plan.tiles.begin(), plan.tiles.end(), b, Zyx_less()) -
+                                        plan.tiles.begin());
+    }
+  });
+  // Nodes of every tile, increasing (a counting sort).
+  plan.tile_offsets.assign(plan.tiles.size() + 1, 0);
+  for (const std::uint32_t t : plan.node_tile) ++plan.tile_offsets[t + 1];
+  std::partial_sum(plan.tile_offsets.begin(), plan.tile_offsets.end(), plan.tile_offsets.begin());
+  plan.tile_nodes.resize(n);
+  std::vector<std::size_t> next(plan.tile_offsets.begin(), plan.tile_offsets.end() - 1);
+  for (std::size_t v = 0; v < n; ++v) plan.tile_nodes[next[plan.node_tile[v]]++] = std::uint32_t(v);
+  return plan;
+}
+
+Potts_incidence make_potts_incidence(const Potts_problem& problem)
+{
+  Potts_incidence inc;
+  inc.offsets.assign(problem.num_nodes + 1, 0);
+  for (const auto& e : problem.edges) {
+    ++inc.offsets[e[0] + 1];
+    if (e[1] != e[0]) ++inc.offsets[e[1] + 1];
+  }
+  std::partial_sum(inc.offsets.begin(), inc.offsets.end(), inc.offsets.begin());
+  inc.edges.resize(inc.offsets.back());
+  std::vector<std::size_t> next(inc.offsets.begin(), inc.offsets.end() - 1);
+  for (std::size_t k = 0; k < problem.edges.size(); ++k) {
+    const auto& e = problem.edges[k];
+    inc.edges[next[e[0]]++] = std::uint32_t(k);
+    if (e[1] != e[0]) inc.edges[next[e[1]]++] = std::uint32_t(k);
+  }
+  return inc;
+}
+
+std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int halo)
+{
+  if (t >= plan.num_tiles()) throw std::invalid_argument("tile_region: no tile " + std::to_string(t));
+  if (halo < 0) throw std::invalid_argument("tile_region: halo must be >= 0, got " + std::to_string(halo));
+  const std::int64_t N = plan.tile_size;
+  const Cell_coordinates& block = plan.tiles[t];
+  if (halo == 0) return {plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t]),
+                         plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t + 1])};
+  // The cells of the region, and the tiles that can hold them.
+  std::array<std::int64_t, 3> lo{}, hi{};
+  const std::int64_t reach = (std::int64_t(halo) + N - 1) / N;  // tiles a halo reaches on each side
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::int64_t(block[a]) * N - halo;
+    hi[a] = (std::int64_t(block[a]) + 1) * N + halo;  // exclusive
+  }
+  std::vector<std::uint32_t> region;
+  for (std::int64_t dz = -reach; dz <= reach; ++dz)
+    for (std::int64_t dy = -reach; dy <= reach; ++dy)
+      for (std::int64_t dx = -reach; dx <= reach; ++dx) {
+        const std::int64_t b[3] = {block[0] + dx, block[1] + dy, block[2] + dz};
+        if (b[0] < INT32_MIN || b[0] > INT32_MAX || b[1] < INT32_MIN || b[1] > INT32_MAX || b[2] < INT32_MIN ||
+            b[2] > INT32_MAX)
+          continue;
+        const Cell_coordinates key{std::int32_t(b[0]), std::int32_t(b[1]), std::int32_t(b[2])};
+        const auto it = std::lower_bound(plan.tiles.begin(), plan.tiles.end(), key, Zyx_less());
+        if (it == plan.tiles.end() || *it != key) continue;
+        const std::size_t u = std::size_t(it - plan.tiles.begin());
+        const bool whole = dx == 0 && dy == 0 && dz == 0;
+        for (std::size_t k = plan.tile_offsets[u]; k < plan.tile_offsets[u + 1]; ++k) {
+          const std::uint32_t v = plan.tile_nodes[k];
+          const Cell_coordinates& c = plan.node_cells[v];
+          if (whole || (c[0] >= lo[0] && c[0] < hi[0] && c[1] >= lo[1] && c[1] < hi[1] && c[2] >= lo[2] && c[2] < hi[2]))
+            region.push_back(v);
+        }
+      }
+  std::sort(region.begin(), region.end());
+  return region;
+}
+
+Potts_problem restrict_potts_problem(const Potts_problem& problem, const Potts_incidence& incidence,
+                                     const std::vector<std::uint32_t>& region, const std::vector<int>& labels)
+{
+  check_region(problem, region);
+  if (labels.size() != problem.num_nodes) throw std::invalid_argument("restrict_potts_problem: labels do not fit the problem");
+  std::vector<std::uint32_t> local(problem.num_nodes, npos);
+  return restrict_with(problem, incidence, region, labels, local);
+}
+
+Region_solve solve_region(const Potts_problem& problem, const Potts_incidence& incidence,
+                          const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
+                          const Potts_solver& solver, const Alpha_expansion_options& options, Solve_stage stage)
+{
+  check_region(problem, region);
+  if (labels.size() != problem.num_nodes) throw std::invalid_argument("solve_region: labels do not fit the problem");
+  std::vector<std::uint32_t> local(problem.num_nodes, npos);
+  return solve_with(problem, incidence, region, labels, solver, options, stage, local);
+}
+
+std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_incidence& incidence,
+                                    const Tile_plan& plan, int seam_width)
+{
+  if (seam_width < 0) throw std::invalid_argument("seam_strips: seam_width must be >= 0, got " + std::to_string(seam_width));
+  std::vector<Seam_strip> strips;
+  if (seam_width == 0 || plan.num_tiles() < 2) return strips;
+  // Seeds: (pair of tiles, node of one of them with a neighbour in the other).
+  const std::uint64_t T = plan.num_tiles();
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> seeds;
+  for (const auto& e : problem.edges) {
+    const std::uint32_t ta = plan.node_tile[e[0]], tb = plan.node_tile[e[1]];
+    if (ta == tb) continue;
+    const std::uint64_t key = std::uint64_t(std::min(ta, tb)) * T + std::max(ta, tb);
+    seeds.emplace_back(key, e[0]);
+    seeds.emplace_back(key, e[1]);
+  }
+  std::sort(seeds.begin(), seeds.end());
+  seeds.erase(std::unique(seeds.begin(), seeds.end()), seeds.end());
+  std::vector<std::size_t> first;  // first seed of every pair
+  for (std::size_t k = 0; k < seeds.size(); ++k)
+    if (k == 0 || seeds[k].first != seeds[k - 1].first) first.push_back(k);
+  first.push_back(seeds.size());
+  strips.resize(first.size() - 1);
+  Node_scratch scratch(problem.num_nodes);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strips.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<std::uint32_t>& depth = scratch.local();
+    for (std::size_t s = r.begin(); s != r.end(); ++s) {
+      Seam_strip& strip = strips[s];
+      strip.a = std::uint32_t(seeds[first[s]].first / T);
+      strip.b = std::uint32_t(seeds[first[s]].first % T);
+      // Breadth-first from the seeds (depth 1) through edges inside a and b.
+      std::vector<std::uint32_t>& nodes = strip.nodes;
+      for (std::size_t k = first[s]; k < first[s + 1]; ++k) {
+        nodes.push_back(seeds[k].second);
+        depth[seeds[k].second] = 1;
+      }
+      for (std::size_t head = 0; head < nodes.size(); ++head) {
+        const std::uint32_t v = nodes[head];
+        if (depth[v] >= std::uint32_t(seam_width)) continue;
+        for (std::size_t k = incidence.offsets[v]; k < incidence.offsets[v + 1]; ++k) {
+          const auto& e = problem.edges[incidence.edges[k]];
+          const std::uint32_t u = e[0] == v ? e[1] : e[0];
+          if (depth[u] != npos || (plan.node_tile[u] != strip.a && plan.node_tile[u] != strip.b)) continue;
+          depth[u] = depth[v] + 1;
+          nodes.push_back(u);
+        }
+      }
+      for (const std::uint32_t v : nodes) depth[v] = npos;
+      std::sort(nodes.begin(), nodes.end());
+    }
+  });
+  return strips;
+}
+
+std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem, const std::vector<Seam_strip>& strips)
+{
+  const std::size_t S = strips.size();
+  std::vector<std::vector<std::size_t>> batches;
+  if (S == 0) return batches;
+  // The strips of every node, CSR.
+  std::vector<std::uint32_t> offsets(problem.num_nodes + 1, 0);
+  for (const Seam_strip& s : strips)
+    for (const std::uint32_t v : s.nodes) ++offsets[v + 1];
+  std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
+  std::vector<std::uint32_t> member(offsets.back());
+  {
+    std::vector<std::uint32_t> next(offsets.begin(), offsets.end() - 1);
+    for (std::size_t s = 0; s < S; ++s)
+      for (const std::uint32_t v : strips[s].nodes) member[next[v]++] = std::uint32_t(s);
+  }
+  // Conflicting pairs (s < t): a shared node, or an edge between them.
+  std::vector<std::uint64_t> conflicts;
+  const auto add = [&](std::uint32_t s, std::uint32_t t) {
+    if (s == t) return;
+    conflicts.push_back(std::uint64_t(std::min(s, t)) * S + std::max(s, t));
+    if (conflicts.size() > (std::size_t(1) << 22)) {
+      std::sort(conflicts.begin(), conflicts.end());
+      conflicts.erase(std::unique(conflicts.begin(), conflicts.end()), conflicts.end());
+    }
+  };
+  for (std::size_t v = 0; v < problem.num_nodes; ++v)
+    for (std::uint32_t i = offsets[v]; i < offsets[v + 1]; ++i)
+      for (std::uint32_t j = i + 1; j < offsets[v + 1]; ++j) add(member[i], member[j]);
+  for (const auto& e : problem.edges)
+    for (std::uint32_t i = offsets[e[0]]; i < offsets[e[0] + 1]; ++i)
+      for (std::uint32_t j = offsets[e[1]]; j < offsets[e[1] + 1]; ++j) add(member[i], member[j]);
+  std::sort(conflicts.begin(), conflicts.end());
+  conflicts.erase(std::unique(conflicts.begin(), conflicts.end()), conflicts.end());
+  std::vector<std::vector<std::size_t>> neighbours(S);
+  for (const std::uint64_t c : conflicts) {
+    neighbours[c / S].push_back(std::size_t(c % S));
+    neighbours[c % S].push_back(std::size_t(c / S));
+  }
+  // Greedy colouring in strip order: the smallest colour no earlier neighbour has.
+  std::vector<std::size_t> colour(S, S);
+  for (std::size_t s = 0; s < S; ++s) {
+    std::vector<char> used(neighbours[s].size() + 1, 0);
+    for (const std::size_t t : neighbours[s])
+      if (colour[t] < used.size()) used[colour[t]] = 1;
+    std::size_t c = 0;
+    while (used[c]) ++c;
+    colour[s] = c;
+    if (c >= batches.size()) batches.resize(c + 1);
+    batches[c].push_back(s);
+  }
+  return batches;
+}
+
+Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int>& labels, const Tile_plan& plan,
+                                   const Tiling_options& tiling, const Potts_solver& given_solver,
+                                   const Alpha_expansion_options& options, Solve_stage stage,
+                                   Tiled_solve_report* report)
+{
+  const auto t_start = Clock::now();
+  validate_potts_problem(problem, labels);
+  if (plan.node_tile.size() != problem.num_nodes || plan.node_cells.size() != problem.num_nodes)
+    throw std::invalid_argument("tiled_solve: the tile plan has " + std::to_string(plan.node_tile.size()) +
+                                " nodes, the problem " + std::to_string(problem.num_nodes));
+  if (tiling.tile_size < 1 || tiling.halo < 0 || tiling.seam_width < 0)
+    throw std::invalid_argument("tiled_solve: tile_size must be >= 1, halo and seam_width >= 0");
+  const Potts_solver& solver = solver_or_default(given_solver);
+  // The subproblems run concurrently: no progress callback from inside them.
+  Alpha_expansion_options inner = options;
+  inner.sweep_done = nullptr;
+
+  if (labels.empty()) labels = argmin_unary_labels(problem);
+  Alpha_expansion_result total;
+  Tiled_solve_report local_report;
+  Tiled_solve_report& rep = report ? *report : local_report;
+  rep = Tiled_solve_report();
+  rep.tiled = true;
+  rep.options = tiling;
+  rep.tiles = plan.num_tiles();
+  double energy = total.initial_energy = rep.initial_energy = potts_energy(problem, labels);
+  const auto add_result = [&total](const Alpha_expansion_result& r) {
+    total.expansions += r.expansions;
+    total.accepted_expansions += r.accepted_expansions;
+    total.sweeps = std::max(total.sweeps, r.sweeps);
+  };
+  const Potts_incidence incidence = make_potts_incidence(problem);
+  Node_scratch scratch(problem.num_nodes);
+  const int num_steps_hint = 2;  // for the progress callback: tiles, then the seams
+
+  // Step 1: the tiles, in parallel, the largest first (the order does not change the result).
+  {
+    const auto t0 = Clock::now();
+    const std::size_t T = plan.num_tiles();
+    std::vector<std::size_t> order(T);
+    std::iota(order.begin(), order.end(), std::size_t(0));
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return plan.tile_core_size(a) > plan.tile_core_size(b); });
+    std::vector<Alpha_expansion_result> results(T);
+    std::vector<std::size_t> region_sizes(T);
+    std::vector<int> next(labels.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, T, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t k = r.begin(); k != r.end(); ++k) {
+        const std::size_t t = order[k];
+        const std::vector<std::uint32_t> region = tile_region(plan, t, tiling.halo);
+        Region_solve solved = solve_with(problem, incidence, region, labels, solver, inner, stage, scratch.local());
+        // Keep the core: the region's nodes of tile t.
+        for (std::size_t i = 0; i < region.size(); ++i)
+          if (plan.node_tile[region[i]] == t) next[region[i]] = solved.labels[i];
+        results[t] = solved.result;
+        region_sizes[t] = region.size();
+      }
+    });
+    Tiled_solve_step step;
+    step.name = "tiles";
+    step.regions = T;
+    for (std::size_t t = 0; t < T; ++t) {
+      add_result(results[t]);
+      step.nodes += region_sizes[t];
+      rep.largest_tile = std::max(rep.largest_tile, plan.tile_core_size(t));
+      rep.largest_region = std::max(rep.largest_region, region_sizes[t]);
+    }
+    const double e = potts_energy(problem, next);
+    step.accepted = e <= energy;
+    if (step.accepted) {
+      labels.swap(next);
+      energy = e;
+    }
+    step.energy = energy;
+    step.seconds = seconds_since(t0);
+    rep.steps.push_back(step);
+    if (options.sweep_done) options.sweep_done(1, num_steps_hint, energy);
+  }
+
+  // Step 2: the seam strips, batch by batch; the strips of a batch in parallel.
+  {
+    const std::vector<Seam_strip> strips = seam_strips(problem, incidence, plan, tiling.seam_width);
+    const std::vector<std::vector<std::size_t>> batches = seam_batches(problem, strips);
+    rep.seam_strips = strips.size();
+    rep.seam_batches = batches.size();
+    std::vector<int> next;
+    for (std::size_t b = 0; b < batches.size(); ++b) {
+      const auto t0 = Clock::now();
+      const std::vector<std::size_t>& batch = batches[b];
+      next = labels;
+      std::vector<Alpha_expansion_result> results(batch.size());
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t k = r.begin(); k != r.end(); ++k) {
+          const Seam_strip& strip = strips[batch[k]];
+          Region_solve solved = solve_with(problem, incidence, strip.nodes, labels, solver, inner, stage, scratch.local());
+          for (std::size_t i = 0; i < strip.nodes.size(); ++i) next[strip.nodes[i]] = solved.labels[i];
+          results[k] = solved.result;
+        }
+      });
+      Tiled_solve_step step;
+      step.name = "seams " + std::to_string(b + 1);
+      step.regions = batch.size();
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        add_result(results[k]);
+        step.nodes += strips[batch[k]].nodes.size();
+      }
+      const double e = potts_energy(problem, next);
+      step.accepted = e <= energy;
+      if (step.accepted) {
+        labels.swap(next);
+        energy = e;
+      }
+      step.energy = energy;
+      step.seconds = seconds_since(t0);
+      rep.steps.push_back(step);
+    }
+    if (options.sweep_done) options.sweep_done(num_steps_hint, num_steps_hint, energy);
+  }
+  total.energy = energy;
+  total.seconds = seconds_since(t_start);
+  return total;
+}
+
+} // namespace sml
