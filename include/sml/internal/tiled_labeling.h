@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#ifndef SML_INTERNAL_TILED_LABELING_H
+#define SML_INTERNAL_TILED_LABELING_H
+
+/// \file tiled_labeling.h
+/// Internal: how run_labeling solves its two MRFs, untiled or in the tiles of
+/// Labeling_options::tiling (doc/scale_out.md). Not part of the stable API.
+
+#include <sml/labeling_options.h>
+#include <sml/mrf/tiled_solve.h>
+
+#include <optional>
+#include <vector>
+
+namespace sml::internal {
+
+/// The tiles of a labeling's MRFs, or none: `options.tiling.tile_size` 0, or
+/// automatic and automatic_tile_size() says untiled. When there are tiles, the
+/// scene frame they are measured in is computed here (for `report.up`) and
+/// stored in `report.frame`, so the priors use the same one.
+/// \throws Option_error for a tile size, halo or seam width out of range
+std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const Labeling_options& options,
+                                            Labeling_report& report);
+
+/// Solves `problem` with `solver`, untiled when `plan` is empty, else by
+/// tiled_solve() with `options.tiling`'s halo and seam width; `tiling`
+/// receives the tiled solve's report (`tiled` false when untiled).
+Alpha_expansion_result solve_labeling_mrf(const Potts_problem& problem, std::vector<int>& labels, Solve_stage stage,
+                                          const Potts_solver& solver, const Labeling_options& options,
+                                          const std::optional<Tile_plan>& plan, Tiled_solve_report& tiling);
+
+} // namespace sml::internal
+
+#endif // SML_INTERNAL_TILED_LABELING_H

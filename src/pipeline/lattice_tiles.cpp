@@ -1,0 +1,115 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The tiles of a labeling: blocks of the local prior's lattice cells (lattice_tiles.h).
+#include <sml/lattice_tiles.h>
+
+#include <sml/error.h>
+#include <sml/internal/tiled_labeling.h>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace sml {
+
+std::vector<Cell_coordinates> lattice_cells(const std::vector<Eigen::Vector3d>& normals,
+                                            const std::vector<Eigen::Vector3d>& centroids,
+                                            const Local_prior_options& local, const Scene_frame& frame)
+{
+  Local_prior_options o = local;
+  if (!o.frame) o.frame = frame;
+  // The local prior's own binning, with every face unlabelled (nothing is
+  // counted): the lattice and the cell of every face are exactly the prior's.
+  const std::vector<int> unlabelled(centroids.size(), -1);
+  const Local_normal_histograms h = build_local_normal_histograms(normals, centroids, unlabelled, 1, o);
+  for (int a = 0; a < 3; ++a)
+    if (h.grid_dims[a] > std::numeric_limits<std::int32_t>::max())
+      throw Option_error(local.cell_size > 0.0 ? "cell_size" : "cell_fraction",
+                         "the lattice has " + std::to_string(h.grid_dims[a]) + " cells along axis " +
+                           std::to_string(a) + ", more than tiles can address (2^31 - 1); expected a larger cell");
+  const std::uint64_t nx = std::uint64_t(h.grid_dims[0]), ny = std::uint64_t(h.grid_dims[1]);
+  std::vector<Cell_coordinates> cells(centroids.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, cells.size(), 1 << 14), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      const std::uint64_t key = h.cell_keys[h.face_cell[f]];  // (iz * ny + iy) * nx + ix
+      cells[f] = {std::int32_t(key % nx), std::int32_t((key / nx) % ny), std::int32_t(key / nx / ny)};
+    }
+  });
+  return cells;
+}
+
+int automatic_tile_size(const std::vector<Cell_coordinates>& cells, std::size_t faces_per_tile)
+{
+  if (faces_per_tile == 0) faces_per_tile = 1;
+  if (cells.size() <= faces_per_tile) return 0;
+  // The distinct cells (few: the non-empty cells of the lattice).
+  std::vector<Cell_coordinates> distinct;
+  {
+    Cell_coordinates last{0, 0, 0};
+    for (std::size_t f = 0; f < cells.size(); ++f)
+      if (f == 0 || cells[f] != last) distinct.push_back(last = cells[f]);
+    std::sort(distinct.begin(), distinct.end());
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+  }
+  std::int32_t extent = 1;
+  for (int a = 0; a < 3; ++a) {
+    std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
+    for (const Cell_coordinates& c : distinct) {
+      lo = std::min(lo, c[a]);
+      hi = std::max(hi, c[a]);
+    }
+    extent = std::max(extent, hi - lo + 1);
+  }
+  int best = 0;  // one cell: nothing to tile
+  std::vector<Cell_coordinates> blocks;
+  for (std::int32_t n = 1; n <= extent; ++n) {
+    blocks.clear();
+    for (const Cell_coordinates& c : distinct) blocks.push_back({c[0] / n, c[1] / n, c[2] / n});  // cells are >= 0
+    std::sort(blocks.begin(), blocks.end());
+    const std::size_t tiles = std::size_t(std::unique(blocks.begin(), blocks.end()) - blocks.begin());
+    if (tiles < 2) break;                                        // one tile: no larger size tiles anything
+    if (n > 1 && cells.size() > faces_per_tile * tiles) break;  // the mean tile is too large
+    best = int(n);
+  }
+  return best;
+}
+
+} // namespace sml
+
+namespace sml::internal {
+
+std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const Labeling_options& options,
+                                            Labeling_report& report)
+{
+  const Labeling_options::Tiling& t = options.tiling;
+  if (t.tile_size < 0 && t.tile_size != Labeling_options::Tiling::automatic)
+    throw Option_error("tile_size", "expected 0 (untiled), a number of lattice cells >= 1 or automatic, found " +
+                                      std::to_string(t.tile_size));
+  if (t.halo < 0) throw Option_error("halo", "expected a number of lattice cells >= 0, found " + std::to_string(t.halo));
+  if (t.seam_width < 0)
+    throw Option_error("seam_width", "expected a number of edges >= 0, found " + std::to_string(t.seam_width));
+  const std::size_t F = geometry.centroids.size();
+  if (t.tile_size == 0 || (t.tile_size == Labeling_options::Tiling::automatic && F <= automatic_tile_faces))
+    return std::nullopt;
+  report.frame = scene_frame(geometry.normals, geometry.centroids, geometry.areas, report.up.up);
+  std::vector<Cell_coordinates> cells = lattice_cells(geometry.normals, geometry.centroids, options.local, report.frame);
+  const int size = t.tile_size == Labeling_options::Tiling::automatic ? automatic_tile_size(cells) : t.tile_size;
+  if (size == 0) return std::nullopt;
+  return make_tile_plan(std::move(cells), size);
+}
+
+Alpha_expansion_result solve_labeling_mrf(const Potts_problem& problem, std::vector<int>& labels, Solve_stage stage,
+                                          const Potts_solver& solver, const Labeling_options& options,
+                                          const std::optional<Tile_plan>& plan, Tiled_solve_report& tiling)
+{
+  tiling = Tiled_solve_report();
+  if (!plan) return solver.solve(problem, labels, options.solver, stage);
+  Tiling_options o = options.tiling;
+  o.tile_size = plan->tile_size;
+  return tiled_solve(problem, labels, *plan, o, solver, options.solver, stage, &tiling);
+}
+
+} // namespace sml::internal

@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The tiled solve in the pipeline (Labeling_options::tiling, doc/scale_out.md)
+// on small synthesized scenes of three presets and two seeds: one tile gives
+// the untiled labels and energies bit for bit; tiles of 1 and 2 lattice cells
+// (halo 0 and 1) stay within 0.1% of the untiled energy of the same problem
+// (the coarse solve; the fine solve without a coarse-dependent prior), and
+// never raise the energy from step to step; the labels are the same for 1, 2
+// and 4 threads; the automatic size leaves small scenes untiled. Through the
+// program: report.json's tiling, and bad values of the options exit 2.
+#include "sml_program_runner.h"
+
+#include <sml/data_term.h>
+#include <sml/io/scene_io.h>
+#include <sml/label_faces.h>
+#include <sml/lattice_tiles.h>
+#include <sml/synth/synthesize.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include <unistd.h>
+
+#include <memory>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Tiled_scene
+{
+  std::string name;
+  sml::Scene scene;
+  sml::Face_geometry geometry;
+  std::vector<float> costs;
+};
+
+class Tiled_labeling : public ::testing::Test
+{
+protected:
+  static void SetUpTestSuite()
+  {
+    root = new fs::path(fs::path(SML_BINARY_DIR) / "test_pipeline_scratch" / ("tiled." + std::to_string(::getpid())));
+    fs::remove_all(*root);
+    scenes = new std::vector<Tiled_scene>;
+    for (const auto preset : {sml::synth::Preset::street, sml::synth::Preset::fountain, sml::synth::Preset::courtyard})
+      for (const std::uint64_t seed : {1, 2}) {
+        sml::synth::Synth_options o;
+        o.preset = preset;
+        o.seed = seed;
+        o.faces = 20000;
+        o.views = 4;
+        o.width = 240;
+        o.height = 180;
+        Tiled_scene s;
+        s.name = std::string(sml::synth::preset_name(preset)) + " seed " + std::to_string(seed);
+        const fs::path dir = *root / (std::string(sml::synth::preset_name(preset)) + std::to_string(seed));
+        sml::synth::synthesize_scene(o, dir);
+        s.scene = sml::read_scene(dir);
+        const sml::Triangle_arrays tris = sml::make_triangle_arrays(s.scene.mesh);
+        s.geometry = sml::compute_face_geometry(s.scene.mesh, tris);
+        s.costs = sml::data_costs(sml::class_evidence_of_triangles(tris, s.scene.views, s.scene.classes, {}));
+        scenes->push_back(std::move(s));
+      }
+  }
+  static void TearDownTestSuite()
+  {
+    std::error_code ec;
+    fs::remove_all(*root, ec);
+    delete scenes;
+    delete root;
+  }
+
+  static std::vector<int> label(const Tiled_scene& s, const sml::Labeling_options& o, sml::Labeling_report& report)
+  {
+    return sml::label_from_data_costs(s.geometry, s.costs, s.scene.classes, o, report);
+  }
+  static sml::Labeling_options tiled(int tile_size, int halo, const char* prior = "local")
+  {
+    sml::Labeling_options o;
+    o.prior = prior;
+    o.tiling.tile_size = tile_size;
+    o.tiling.halo = halo;
+    return o;
+  }
+
+  static void expect_steps_never_rise(const sml::Tiled_solve_report& t, const std::string& what)
+  {
+    ASSERT_TRUE(t.tiled) << what;
+    ASSERT_FALSE(t.steps.empty()) << what;
+    double previous = t.initial_energy;
+    for (const sml::Tiled_solve_step& step : t.steps) {
+      EXPECT_LE(step.energy, previous) << what << ", step " << step.name;
+      previous = step.energy;
+    }
+  }
+
+  static fs::path* root;
+  static std::vector<Tiled_scene>* scenes;
+};
+
+fs::path* Tiled_labeling::root = nullptr;
+std::vector<Tiled_scene>* Tiled_labeling::scenes = nullptr;
+
+TEST_F(Tiled_labeling, OneTileIsUntiledBitForBit)
+{
+  for (const Tiled_scene& s : *scenes) {
+    sml::Labeling_report ru, rt;
+    const std::vector<int> untiled = label(s, tiled(0, 1), ru);
+    const std::vector<int> one = label(s, tiled(1 << 20, 1), rt);
+    ASSERT_TRUE(rt.fine_tiling.tiled) << s.name;
+    EXPECT_EQ(rt.fine_tiling.tiles, 1u) << s.name;
+    EXPECT_FALSE(ru.fine_tiling.tiled) << s.name;
+    EXPECT_EQ(one, untiled) << s.name;
+    EXPECT_EQ(rt.coarse.energy, ru.coarse.energy) << s.name;  // exactly
+    EXPECT_EQ(rt.fine.energy, ru.fine.energy) << s.name;
+    EXPECT_EQ(rt.total_energy, ru.total_energy) << s.name;
+  }
+}
+
+TEST_F(Tiled_labeling, EnergyWithinATenthOfAPercentOfUntiled)
+{
+  for (const Tiled_scene& s : *scenes) {
+    sml::Labeling_report ru, ru_none;
+    label(s, tiled(0, 1), ru);
+    label(s, tiled(0, 1, "none"), ru_none);
+    for (const int tile_size : {1, 2})
+      for (const int halo : {0, 1}) {
+        const std::string what = s.name + ", tile size " + std::to_string(tile_size) + ", halo " + std::to_string(halo);
+        sml::Labeling_report rt, rt_none;
+        label(s, tiled(tile_size, halo), rt);
+        label(s, tiled(tile_size, halo, "none"), rt_none);
+        ASSERT_GT(rt.coarse_tiling.tiles, 1u) << what;
+        // The coarse problem is the same tiled or not: its energies compare directly.
+        EXPECT_LE(rt.coarse.energy / ru.coarse.energy, 1.001) << what;
+        // So is the fine problem of a prior that reads no coarse labeling.
+        EXPECT_LE(rt_none.fine.energy / ru_none.fine.energy, 1.001) << what;
+        // With the local prior the fine problem follows the coarse labels; still close.
+        EXPECT_LE(rt.fine.energy / ru.fine.energy, 1.001) << what;
+        expect_steps_never_rise(rt.coarse_tiling, what + ", coarse");
+        expect_steps_never_rise(rt.fine_tiling, what + ", fine");
+        expect_steps_never_rise(rt_none.fine_tiling, what + ", fine (none)");
+        EXPECT_EQ(rt.fine.energy, rt.fine_tiling.steps.back().energy) << what;
+        EXPECT_EQ(rt.fine_tiling.options.halo, halo);
+      }
+  }
+}
+
+TEST_F(Tiled_labeling, LabelsDoNotDependOnTheThreadCount)
+{
+  for (std::size_t k = 0; k < scenes->size(); k += 2) {
+    const Tiled_scene& s = (*scenes)[k];
+    std::vector<int> reference;
+    double reference_energy = 0.0;
+    for (const int threads : {1, 2, 4}) {
+      const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+      sml::Labeling_report r;
+      const std::vector<int> labels = label(s, tiled(1, 1), r);
+      ASSERT_GT(r.fine_tiling.tiles, 1u);
+      if (reference.empty()) {
+        reference = labels;
+        reference_energy = r.total_energy;
+      } else {
+        EXPECT_EQ(labels, reference) << s.name << ", " << threads << " threads";
+        EXPECT_EQ(r.total_energy, reference_energy) << s.name << ", " << threads << " threads";
+      }
+    }
+  }
+}
+
+TEST_F(Tiled_labeling, AutomaticSizeLeavesSmallScenesUntiled)
+{
+  const Tiled_scene& s = scenes->front();
+  sml::Labeling_report r;
+  sml::Labeling_options o;  // the default: automatic
+  EXPECT_EQ(o.tiling.tile_size, sml::Labeling_options::Tiling::automatic);
+  label(s, o, r);
+  EXPECT_FALSE(r.fine_tiling.tiled);
+  // The rule itself: a few tiles of at most the target size on average.
+  const std::vector<sml::Cell_coordinates> cells =
+    sml::lattice_cells(s.geometry.normals, s.geometry.centroids, o.local, r.frame);
+  EXPECT_EQ(sml::automatic_tile_size(cells), 0);         // 20k faces: untiled
+  const int n = sml::automatic_tile_size(cells, 2000);  // as if the target were 2000 faces
+  ASSERT_GE(n, 1);
+  const sml::Tile_plan plan = sml::make_tile_plan(cells, n);
+  EXPECT_GT(plan.num_tiles(), 1u);
+  if (n > 1) EXPECT_LE(cells.size(), 2000 * plan.num_tiles());
+}
+
+TEST_F(Tiled_labeling, ProgramReportsTilesAndRefusesBadValues)
+{
+  ASSERT_TRUE(fs::exists(sml_test::sml_program())) << sml_test::sml_program() << " is not built (target sml_program)";
+  const fs::path scene = *root / "street1", out = *root / "out";
+  const sml_test::Run_result r = sml_test::run_sml(
+    "-q --threads 2 label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(out) +
+      " --tile-size 1 --halo 0 --seam-width 5", *root);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(sml_test::read_text(out / "report.json"));
+  const nlohmann::json& t = j["result"]["tiling"];
+  EXPECT_EQ(t["tile_size"], 1);
+  EXPECT_EQ(t["halo"], 0);
+  EXPECT_EQ(t["seam_width"], 5);
+  EXPECT_GT(t["tiles"].get<int>(), 1);
+  ASSERT_TRUE(t["fine"]["steps"].is_array());
+  EXPECT_EQ(t["fine"]["steps"][0]["step"], "tiles");
+  EXPECT_EQ(t["fine"]["steps"].back()["energy"].get<double>(), j["result"]["fine"]["energy"].get<double>());
+  EXPECT_EQ(j["parameters"]["tile_size"], 1);
+  for (const char* bad : {"--tile-size x", "--tile-size -2", "--halo -1", "--seam-width 1.5"}) {
+    const sml_test::Run_result b = sml_test::run_sml(
+      "-q label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(*root / "bad") + " " + bad, *root);
+    EXPECT_EQ(b.exit_code, 2) << bad << ": " << b.output;
+  }
+}
+
+} // namespace
