@@ -46,22 +46,35 @@ Face_geometry compute_face_geometry(const Triangle_arrays& triangles,
 /// \param classes the classes (their orientation column serves the gravity prior)
 /// \param report receives the MRF's figures (its views and data seconds are kept)
 /// \param gt_faces ground-truth face labels, only for Histogram_source::ground_truth
+/// \param fixed_labels corrections by hand: one entry per face, -1 free, else the
+///        class the face keeps (see below); empty: none
 std::vector<int> label_from_data_costs(const Face_geometry& geometry, const std::vector<float>& data_costs,
                                        const std::vector<Class_info>& classes, const Labeling_options& options,
-                                       Labeling_report& report, const std::vector<int>& gt_faces = {});
+                                       Labeling_report& report, const std::vector<int>& gt_faces = {},
+                                       const std::vector<int>& fixed_labels = {});
 
 /// The whole method: visibility and data term from every view (their scores
 /// from `options.data.likelihoods`, by default the views' files), then the MRF
 /// stages (or argmax).
 /// \param gt_faces only for Histogram_source::ground_truth
+/// \param fixed_labels corrections by hand (`sml label --fixed-labels`,
+///        read_fixed_labels in io/fixed_labels.h): one entry per face, -1 where
+///        the face is free, else the class it keeps. A fixed face keeps its class
+///        (hard unaries in the coarse and the fine MRF, a certain face in the
+///        prior's statistics, its class with argmax too) and its neighbours feel
+///        it through the pairwise terms; the report's data and prior energies
+///        leave the fixed faces out (their unary is 0). Empty: none.
+/// \throws std::invalid_argument when `fixed_labels` is not empty, not one per
+///        face, or holds something else than -1 and class indices
 Scene_labeling label_views(const Mesh& mesh, const std::vector<View>& views, const std::vector<Class_info>& classes,
                            const Labeling_options& options = Labeling_options(),
-                           const std::vector<int>& gt_faces = {});
+                           const std::vector<int>& gt_faces = {}, const std::vector<int>& fixed_labels = {});
 
-/// label_views on a loaded scene.
-inline Scene_labeling label_scene(const Scene& scene, const Labeling_options& options = Labeling_options())
+/// label_views on a loaded scene, with its corrections `fixed_labels` (see label_views).
+inline Scene_labeling label_scene(const Scene& scene, const Labeling_options& options = Labeling_options(),
+                                  const std::vector<int>& fixed_labels = {})
 {
-  return label_views(scene.mesh, scene.views, scene.classes, options, scene.gt_faces);
+  return label_views(scene.mesh, scene.views, scene.classes, options, scene.gt_faces, fixed_labels);
 }
 
 /// The entry point for an `sml::Mesh`: labels its faces from `views` and
@@ -73,12 +86,14 @@ inline Scene_labeling label_scene(const Scene& scene, const Labeling_options& op
 /// \param classes the classes, index order
 /// \param face_label_map receives the label of every face
 /// \param options weights, prior and solver settings
+/// \param fixed_labels corrections by hand, one per face in face-index order (see label_views)
 /// \returns the report (energies, seconds)
 template <typename FaceLabelMap>
 Labeling_report label_faces(const Mesh& mesh, const std::vector<View>& views, const std::vector<Class_info>& classes,
-                            FaceLabelMap face_label_map, const Labeling_options& options = Labeling_options())
+                            FaceLabelMap face_label_map, const Labeling_options& options = Labeling_options(),
+                            const std::vector<int>& fixed_labels = {})
 {
-  Scene_labeling result = label_views(mesh, views, classes, options);
+  Scene_labeling result = label_views(mesh, views, classes, options, {}, fixed_labels);
   using Label = typename boost::property_traits<FaceLabelMap>::value_type;
   for (face_descriptor f : mesh.faces()) put(face_label_map, f, static_cast<Label>(result.labels[f.idx()]));
   return result.report;

@@ -31,13 +31,15 @@ Face_geometry compute_face_geometry(const Mesh& mesh, const Triangle_arrays& tri
 
 std::vector<int> label_from_data_costs(const Face_geometry& geometry, const std::vector<float>& data_costs,
                                        const std::vector<Class_info>& classes, const Labeling_options& options,
-                                       Labeling_report& report, const std::vector<int>& gt_faces)
+                                       Labeling_report& report, const std::vector<int>& gt_faces,
+                                       const std::vector<int>& fixed_labels)
 {
   internal::Labeling_input in;
   in.geometry = &geometry;
   in.data_costs = &data_costs;
   in.classes = &classes;
   in.ground_truth = &gt_faces;
+  in.fixed_labels = &fixed_labels;
   Scene_labeling result = internal::run_labeling(in, options);
   // What the caller's own data term put into the report stays.
   result.report.views = std::move(report.views);
@@ -49,7 +51,8 @@ std::vector<int> label_from_data_costs(const Face_geometry& geometry, const std:
 }
 
 Scene_labeling label_views(const Mesh& mesh, const std::vector<View>& views, const std::vector<Class_info>& classes,
-                           const Labeling_options& options, const std::vector<int>& gt_faces)
+                           const Labeling_options& options, const std::vector<int>& gt_faces,
+                           const std::vector<int>& fixed_labels)
 {
   const Triangle_arrays triangles = make_triangle_arrays(mesh);
   internal::Labeling_input in;
@@ -58,6 +61,7 @@ Scene_labeling label_views(const Mesh& mesh, const std::vector<View>& views, con
   in.views = &views;
   in.classes = &classes;
   in.ground_truth = &gt_faces;
+  in.fixed_labels = &fixed_labels;
   return internal::run_labeling(in, options);
 }
 

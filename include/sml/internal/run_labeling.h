@@ -63,6 +63,16 @@ struct Labeling_input
   /// The coarse labeling of the caller's own (one label per face); null: solved
   /// when the prior needs it.
   const std::vector<int>* coarse_labels = nullptr;
+  /// Corrections by hand (io/fixed_labels.h): one entry per face, -1 where the
+  /// face is free, else the class it keeps. Null or empty: none. A fixed face
+  /// gets hard unaries in the coarse and the fine problem (0 for its class, for
+  /// the others a cost larger than anything its edges could save, so that no
+  /// expansion move takes it), it feeds the prior's statistics as a face of
+  /// certain evidence for its class (data cost 0, the table's largest cost for
+  /// the others), and keeps its class with `argmax` too; run_labeling checks
+  /// after every solve that the solver kept it (std::logic_error otherwise).
+  /// A caller's `coarse_labels` must agree with it.
+  const std::vector<int>* fixed_labels = nullptr;
   /// The last stage to run; before fine_solve the result has no labels.
   Last_stage last_stage = Last_stage::fine_solve;
   /// Where the intermediate results go; null: not kept.
