@@ -435,12 +435,11 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
     if (options.sweep_done) options.sweep_done(1, num_steps_hint, energy);
   }
 
-  // Step 2: the seam strips, batch by batch; the strips of a batch in parallel.
-  {
-    const std::vector<Seam_strip> strips = seam_strips(problem, incidence, plan, tiling.seam_width);
-    const std::vector<std::vector<std::size_t>> batches = seam_batches(problem, strips);
-    rep.seam_strips = strips.size();
-    rep.seam_batches = batches.size();
+  // Regions re-solved batch by batch with everything else fixed at the current
+  // labels; the regions of a batch share no node and no edge, so they run in
+  // parallel and the result is that of solving them one after the other.
+  const auto run_batches = [&](const std::vector<Seam_strip>& regions,
+                               const std::vector<std::vector<std::size_t>>& batches, const std::string& name) {
     std::vector<int> next;
     for (std::size_t b = 0; b < batches.size(); ++b) {
       const auto t0 = Clock::now();
@@ -449,18 +448,18 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
       std::vector<Alpha_expansion_result> results(batch.size());
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
         for (std::size_t k = r.begin(); k != r.end(); ++k) {
-          const Seam_strip& strip = strips[batch[k]];
-          Region_solve solved = solve_with(problem, incidence, strip.nodes, labels, solver, inner, stage, scratch.local());
-          for (std::size_t i = 0; i < strip.nodes.size(); ++i) next[strip.nodes[i]] = solved.labels[i];
+          const Seam_strip& region = regions[batch[k]];
+          Region_solve solved = solve_with(problem, incidence, region.nodes, labels, solver, inner, stage, scratch.local());
+          for (std::size_t i = 0; i < region.nodes.size(); ++i) next[region.nodes[i]] = solved.labels[i];
           results[k] = solved.result;
         }
       });
       Tiled_solve_step step;
-      step.name = "seams " + std::to_string(b + 1);
+      step.name = name + " " + std::to_string(b + 1);
       step.regions = batch.size();
       for (std::size_t k = 0; k < batch.size(); ++k) {
         add_result(results[k]);
-        step.nodes += strips[batch[k]].nodes.size();
+        step.nodes += regions[batch[k]].nodes.size();
       }
       const double e = potts_energy(problem, next);
       step.accepted = e <= energy;
@@ -472,8 +471,29 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
       step.seconds = seconds_since(t0);
       rep.steps.push_back(step);
     }
-    if (options.sweep_done) options.sweep_done(num_steps_hint, num_steps_hint, energy);
+  };
+
+  // Step 2: the seam strips, batch by batch; the strips of a batch in parallel.
+  const std::vector<Seam_strip> strips = seam_strips(problem, incidence, plan, tiling.seam_width);
+  const std::vector<std::vector<std::size_t>> strip_batches = seam_batches(problem, strips);
+  rep.seam_strips = strips.size();
+  rep.seam_batches = strip_batches.size();
+  run_batches(strips, strip_batches, "seams");
+  // Step 3: the tiles' cores again, now against their neighbours' current
+  // labels instead of the start (which pinned every halo's outside, e.g. the
+  // faces no view sees, to the unaries' argmin), in batches of cores that do
+  // not touch; then the seams once more.
+  if (plan.num_tiles() > 1) {
+    std::vector<Seam_strip> cores(plan.num_tiles());
+    for (std::size_t t = 0; t < cores.size(); ++t) {
+      cores[t].a = cores[t].b = std::uint32_t(t);
+      cores[t].nodes.assign(plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t]),
+                            plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t + 1]));
+    }
+    run_batches(cores, seam_batches(problem, cores), "cores");
+    run_batches(strips, strip_batches, "seams again");
   }
+  if (options.sweep_done) options.sweep_done(num_steps_hint, num_steps_hint, energy);
   total.energy = energy;
   total.seconds = seconds_since(t_start);
   return total;

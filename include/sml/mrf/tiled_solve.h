@@ -20,7 +20,11 @@
 ///     share no node and no edge; the strips of one colour run in parallel,
 ///     colours one after the other. A strip's solve cannot raise the energy
 ///     of the whole labeling (the solver never raises its own, and the
-///     strips of a colour do not interact), and is checked anyway.
+///     strips of a colour do not interact), and is checked anyway;
+///  3. *cores*: every tile's core is solved again, now with its neighbours at
+///     their current labels instead of the start (which pinned the outside of
+///     every region to it), in batches of cores that share no node and no edge
+///     (coloured as the strips); then the seam strips once more.
 ///
 /// After every step the energy of the whole labeling is computed; a step that
 /// would raise it is undone (its labels are not kept) and reported as such.
@@ -151,7 +155,7 @@ std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem,
 /// One step of a tiled solve, for the report.
 struct Tiled_solve_step
 {
-  std::string name;            ///< "tiles" or "seams k" (batch k, from 1)
+  std::string name;            ///< "tiles", "seams k", "cores k" or "seams again k" (batch k, from 1)
   std::size_t regions = 0;     ///< subproblems solved in the step
   std::size_t nodes = 0;       ///< nodes of those subproblems, summed (halo and strips included)
   double energy = 0.0;         ///< energy of the whole labeling after the step (the kept one)
