@@ -16,6 +16,13 @@ find_path(SML_TINYGLTF_INCLUDE_DIR tiny_gltf.h)
 if(NOT SML_TINYGLTF_INCLUDE_DIR)
   message(FATAL_ERROR "tiny_gltf.h not found (Debian: libtinygltf-dev; cmake/install_dependencies.sh)")
 endif()
+# zstd (Debian libzstd-dev): the compressed entries of the visibility cache
+# (src/visibility/visibility_cache.cpp), linked by sml_visibility.
+find_path(SML_ZSTD_INCLUDE_DIR zstd.h)
+find_library(SML_ZSTD_LIBRARY zstd)
+if(NOT SML_ZSTD_INCLUDE_DIR OR NOT SML_ZSTD_LIBRARY)
+  message(FATAL_ERROR "zstd not found (Debian: libzstd-dev; cmake/install_dependencies.sh)")
+endif()
 
 add_library(sml_deps INTERFACE)
 target_link_libraries(sml_deps INTERFACE CGAL::CGAL Eigen3::Eigen Boost::graph

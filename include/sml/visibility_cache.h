@@ -10,8 +10,8 @@
 /// A view's entry is the file `FOLDER/<name>-<hash>.smlvis` (the view's name
 /// made file-safe, and 8 hex digits of a hash of the name). It holds the
 /// view's face-ID buffer and sub-pixel faces, which are all the data term
-/// reads of a view (not the depth buffer), compressed losslessly (face IDs + 1
-/// as the four 8-bit channels of a PNG, OpenCV's encoder), behind a key:
+/// reads of a view (not the depth buffer), compressed losslessly (each row's
+/// face IDs as differences from the pixel before, zstd level 1), behind a key:
 /// - the format and visibility revision (visibility_cache_revision),
 /// - the mesh as it is labeled: its vertex and face counts and two 128-bit
 ///   MurmurHash3 digests of its flat arrays (coordinates after the scene's

@@ -5,13 +5,13 @@
 #include <sml/atomic_file.h>
 #include <sml/error.h>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <zstd.h>
 
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -75,12 +75,6 @@ struct Writer
     std::memcpy(&b, &v, 8);
     u64(b);
   }
-  void f32(float v)
-  {
-    std::uint32_t b;
-    std::memcpy(&b, &v, 4);
-    u32(b);
-  }
   void raw(const void* p, std::size_t n) { bytes.append(static_cast<const char*>(p), n); }
 };
 
@@ -104,45 +98,23 @@ struct Reader
   }
   std::uint32_t u32() { return std::uint32_t(uint(4)); }
   std::uint64_t u64() { return uint(8); }
-  float f32()
-  {
-    const std::uint32_t b = u32();
-    float v;
-    std::memcpy(&v, &b, 4);
-    return v;
-  }
 };
 
 constexpr char magic[8] = {'S', 'M', 'L', 'V', 'I', 'S', 'C', '\n'};
 
-// A lossless PNG of rows x 4 * cols bytes (four 8-bit channels per pixel).
-std::vector<unsigned char> encode_png(const unsigned char* bytes, int rows, int cols)
+void put_u32(unsigned char* p, std::uint32_t v)
 {
-  std::vector<unsigned char> png;
-  if (rows == 0 || cols == 0) return png;
-  const cv::Mat image(rows, cols, CV_8UC4, const_cast<unsigned char*>(bytes));
-  // Level 1 with the default filter: the measured trade-off (doc/performance.md).
-  if (!cv::imencode(".png", image, png, {cv::IMWRITE_PNG_COMPRESSION, 1}))
-    throw std::runtime_error("visibility cache: the PNG encoder failed");
-  return png;
+  for (int i = 0; i < 4; ++i) p[i] = (unsigned char)((v >> (8 * i)) & 0xff);
 }
 
-bool decode_png(const unsigned char* data, std::size_t size, int rows, int cols, unsigned char* out)
+std::uint32_t get_u32(const unsigned char* p)
 {
-  if (rows == 0 || cols == 0) return size == 0;
-  if (size == 0) return false;
-  const cv::Mat encoded(1, int(size), CV_8UC1, const_cast<unsigned char*>(data));
-  cv::Mat image;
-  try {
-    image = cv::imdecode(encoded, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception&) {
-    return false;
-  }
-  if (image.empty() || image.type() != CV_8UC4 || image.rows != rows || image.cols != cols || !image.isContinuous())
-    return false;
-  std::memcpy(out, image.data, std::size_t(rows) * std::size_t(cols) * 4);
-  return true;
+  return std::uint32_t(p[0]) | std::uint32_t(p[1]) << 8 | std::uint32_t(p[2]) << 16 | std::uint32_t(p[3]) << 24;
 }
+
+// zstd level 1 on delta-coded IDs: about 5 times faster to decode than
+// OpenCV's PNG of the same bytes, and smaller (doc/performance.md).
+constexpr int zstd_level = 1;
 
 std::string file_safe(const std::string& name)
 {
@@ -234,46 +206,53 @@ std::string visibility_entry_key(const Mesh_digest& mesh, const Camera& camera, 
   return w.bytes;
 }
 
-// The entry: magic, key length and key, width, height, the face-ID PNG's
-// length and bytes, the sub-pixel count, their PNG's length and bytes (one
-// row of four pixels per face: face delta from the previous one, x, y and the
-// area's bits, little-endian), then the MurmurHash3 of every byte before it.
+// The entry: magic, key length and key, width, height, the sub-pixel count,
+// the zstd frame's length and the frame, then the first half of the
+// MurmurHash3 of every byte before it. The frame holds, little-endian, the
+// face IDs + 1 of each row as differences from the pixel before (the first
+// from 0), then the sub-pixel faces as four arrays: face minus the previous
+// face, x, y, the area's bits. Differences are uint32, wrapping: exact in any order.
 std::string encode_visibility_entry(const std::string& key, const Face_id_buffer& buffer)
 {
+  const std::size_t W = std::size_t(buffer.width), H = std::size_t(buffer.height), pixels = W * H;
+  const std::size_t n = buffer.subpixel_faces.size();
+  if (buffer.face.size() != pixels) throw std::invalid_argument("visibility cache: buffer size is not width x height");
+  std::vector<unsigned char> raw(4 * pixels + 16 * n);
+  for (std::size_t y = 0; y < H; ++y) {
+    std::uint32_t previous = 0;
+    for (std::size_t x = 0; x < W; ++x) {
+      const std::uint32_t v = std::uint32_t(buffer.face[y * W + x]) + 1u;  // background -1 -> 0
+      put_u32(&raw[4 * (y * W + x)], v - previous);
+      previous = v;
+    }
+  }
+  unsigned char* sub = raw.data() + 4 * pixels;
+  std::uint32_t previous = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Subpixel_face& s = buffer.subpixel_faces[i];
+    std::uint32_t area;
+    std::memcpy(&area, &s.area, 4);
+    put_u32(sub + 4 * i, s.face - previous);
+    put_u32(sub + 4 * (n + i), std::uint32_t(s.x));
+    put_u32(sub + 4 * (2 * n + i), std::uint32_t(s.y));
+    put_u32(sub + 4 * (3 * n + i), area);
+    previous = s.face;
+  }
+  std::string frame(ZSTD_compressBound(raw.size()), '\0');
+  const std::size_t size = ZSTD_compress(frame.data(), frame.size(), raw.data(), raw.size(), zstd_level);
+  if (ZSTD_isError(size))
+    throw std::runtime_error(std::string("visibility cache: zstd compression failed: ") + ZSTD_getErrorName(size));
+  frame.resize(size);
+
   Writer w;
   w.raw(magic, sizeof magic);
   w.u64(key.size());
   w.raw(key.data(), key.size());
   w.i32(buffer.width);
   w.i32(buffer.height);
-
-  const std::size_t pixels = std::size_t(buffer.width) * std::size_t(buffer.height);
-  std::vector<unsigned char> ids(pixels * 4);
-  for (std::size_t i = 0; i < pixels; ++i) {
-    const std::uint32_t v = std::uint32_t(buffer.face[i]) + 1u;  // background -1 -> 0
-    for (int b = 0; b < 4; ++b) ids[4 * i + std::size_t(b)] = (unsigned char)((v >> (8 * b)) & 0xff);
-  }
-  const std::vector<unsigned char> id_png = encode_png(ids.data(), buffer.height, buffer.width);
-  w.u64(id_png.size());
-  w.raw(id_png.data(), id_png.size());
-
-  const std::size_t n = buffer.subpixel_faces.size();
-  if (n > std::size_t(INT32_MAX)) throw std::runtime_error("visibility cache: too many sub-pixel faces");
-  Writer records;
-  std::uint32_t previous = 0;
-  for (const Subpixel_face& s : buffer.subpixel_faces) {
-    records.u32(s.face - previous);  // unsigned wrap-around: exact in any order
-    previous = s.face;
-    records.i32(s.x);
-    records.i32(s.y);
-    records.f32(s.area);
-  }
-  const std::vector<unsigned char> sub_png =
-    encode_png(reinterpret_cast<const unsigned char*>(records.bytes.data()), int(n), 4);
   w.u64(n);
-  w.u64(sub_png.size());
-  w.raw(sub_png.data(), sub_png.size());
-
+  w.u64(frame.size());
+  w.raw(frame.data(), frame.size());
   const std::array<std::uint64_t, 2> sum = murmur3_128(w.bytes.data(), w.bytes.size());
   w.u64(sum[0]);
   return std::move(w.bytes);
@@ -286,9 +265,9 @@ Visibility_cache_outcome decode_visibility_entry(const std::string& bytes, const
     problem = why;
     return Visibility_cache_outcome::corrupt;
   };
-  if (bytes.size() < sizeof magic + 8 || std::memcmp(bytes.data(), magic, sizeof magic) != 0)
-    return corrupt(bytes.size() < sizeof magic ? "truncated (" + std::to_string(bytes.size()) + " bytes)"
-                                               : "not a visibility cache entry (no SMLVISC header)");
+  if (std::memcmp(bytes.data(), magic, std::min(bytes.size(), sizeof magic)) != 0)
+    return corrupt("not a visibility cache entry (no SMLVISC header)");
+  if (bytes.size() < sizeof magic + 8) return corrupt("truncated (" + std::to_string(bytes.size()) + " bytes)");
   const std::size_t body = bytes.size() - 8;
   const auto* p = reinterpret_cast<const unsigned char*>(bytes.data());
   if (murmur3_128(p, body)[0] != load_le64(p + body))
@@ -301,37 +280,38 @@ Visibility_cache_outcome decode_visibility_entry(const std::string& bytes, const
   if (!same_key) return Visibility_cache_outcome::stale;
   r.at += key_size;
   const std::int32_t width = std::int32_t(r.u32()), height = std::int32_t(r.u32());
-  const std::uint64_t id_size = r.u64();
-  if (!r.ok || width < 0 || height < 0 || !r.need(id_size)) return corrupt("truncated face-ID image");
+  const std::uint64_t n = r.u64(), frame_size = r.u64();
+  if (!r.ok || width < 0 || height < 0 || n > std::uint64_t(INT32_MAX) || !r.need(frame_size))
+    return corrupt("truncated header");
+  if (r.at + frame_size != body) return corrupt("unexpected bytes after the compressed buffer");
+  const std::size_t W = std::size_t(width), H = std::size_t(height), pixels = W * H;
+  const std::size_t expected = 4 * pixels + 16 * std::size_t(n);
+  if (ZSTD_getFrameContentSize(p + r.at, frame_size) != expected) return corrupt("compressed buffer of another size");
+  std::vector<unsigned char> raw(expected);
+  const std::size_t got = ZSTD_decompress(raw.data(), raw.size(), p + r.at, frame_size);
+  if (ZSTD_isError(got) || got != expected) return corrupt("unreadable compressed buffer");
   Face_id_buffer out;
   out.width = width;
   out.height = height;
-  const std::size_t pixels = std::size_t(width) * std::size_t(height);
-  std::vector<unsigned char> ids(pixels * 4);
-  if (!decode_png(p + r.at, id_size, height, width, ids.data())) return corrupt("unreadable face-ID image");
-  r.at += id_size;
   out.face.resize(pixels);
-  for (std::size_t i = 0; i < pixels; ++i) {
-    const std::uint32_t v = std::uint32_t(ids[4 * i]) | std::uint32_t(ids[4 * i + 1]) << 8 |
-                            std::uint32_t(ids[4 * i + 2]) << 16 | std::uint32_t(ids[4 * i + 3]) << 24;
-    out.face[i] = std::int32_t(v - 1u);
+  for (std::size_t y = 0; y < H; ++y) {
+    std::uint32_t v = 0;
+    for (std::size_t x = 0; x < W; ++x) {
+      v += get_u32(&raw[4 * (y * W + x)]);
+      out.face[y * W + x] = std::int32_t(v - 1u);
+    }
   }
-  ids = {};
-  const std::uint64_t n = r.u64(), sub_size = r.u64();
-  if (!r.ok || n > std::uint64_t(INT32_MAX) || !r.need(sub_size)) return corrupt("truncated sub-pixel faces");
-  std::vector<unsigned char> records(std::size_t(n) * 16);
-  if (!decode_png(p + r.at, sub_size, int(n), 4, records.data())) return corrupt("unreadable sub-pixel faces");
-  r.at += sub_size;
-  if (r.at != body) return corrupt("unexpected bytes after the sub-pixel faces");
+  const unsigned char* sub = raw.data() + 4 * pixels;
   out.subpixel_faces.resize(std::size_t(n));
-  Reader s{records.data(), records.size()};
-  std::uint32_t previous = 0;
-  for (Subpixel_face& f : out.subpixel_faces) {
-    f.face = previous + s.u32();
-    previous = f.face;
-    f.x = std::int32_t(s.u32());
-    f.y = std::int32_t(s.u32());
-    f.area = s.f32();
+  std::uint32_t face = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    Subpixel_face& f = out.subpixel_faces[i];
+    face += get_u32(sub + 4 * i);
+    f.face = face;
+    f.x = std::int32_t(get_u32(sub + 4 * (n + i)));
+    f.y = std::int32_t(get_u32(sub + 4 * (2 * n + i)));
+    const std::uint32_t area = get_u32(sub + 4 * (3 * n + i));
+    std::memcpy(&f.area, &area, 4);
   }
   buffer = std::move(out);
   problem.clear();

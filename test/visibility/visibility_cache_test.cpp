@@ -241,7 +241,7 @@ TEST(Visibility_cache, ATruncatedOrDamagedEntryIsDetectedAndRecomputed)
   expect_corrupt(whole.substr(0, 5), "truncated");
   expect_corrupt("", "truncated");
   std::string flipped = whole;
-  flipped[flipped.size() / 3] ^= 0x10;  // inside the face-ID image
+  flipped[flipped.size() / 3] ^= 0x10;  // inside the compressed buffer
   expect_corrupt(flipped, "checksum mismatch");
   std::string key_flipped = whole;
   key_flipped[20] ^= 0x01;  // inside the key: damaged, not another mesh's
@@ -353,7 +353,7 @@ TEST(Visibility_cache, ThreadsSharingAnEntryNeverSeeAPartialOne)
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(dir.path())) {
     ++files;
-    EXPECT_EQ(e.path().extension(), ".smlvis") << "a temporary was left: " << e.path();
+    EXPECT_NE(e.path().filename().string()[0], '.') << "a temporary was left: " << e.path();
   }
   EXPECT_EQ(files, 1u);
 }
