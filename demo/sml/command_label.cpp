@@ -13,6 +13,7 @@
 #include <sml/io/gltf_writer.h>
 #include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
+#include <sml/io/vertex_labels.h>
 #include <sml/label_faces.h>
 
 #include <cstdio>
@@ -65,6 +66,8 @@ Run add_label_command(CLI::App& app)
     bool overlays = false;
     bool glb = false;  // labeled.glb and tileset.json
     bool strict = false;
+    std::string unseen = word(o.unseen);
+    bool vertex_labels = false, plain_ply = false;  // labeled.ply's vertex labels, labeled_colors.ply
     std::string solver = solver_or_default(o.solver_backend).name;
     Segmentation_args seg;  // --images and --segmentation-model: scores from the photos, no likelihood file
   };
@@ -136,6 +139,19 @@ Run add_label_command(CLI::App& app)
   cmd->add_flag("--strict", a->strict,
                 "Refuse to repair the mesh (non-manifold edges or vertices, inconsistent orientation, repeated vertex "
                 "indices): exit 3 naming what would have been repaired, and write nothing");
+  cmd->add_option("--unseen", a->unseen,
+                  "Faces no view with evidence sees: neighbours (labeled by the MRF from their neighbours) or void "
+                  "(label -1, grey; they still take part in the solve, so the seen faces' labels are the same)")
+    ->check(CLI::IsMember(choices(o.unseen)))->capture_default_str();
+  cmd->add_flag("--face-visibility", o.face_visibility,
+                "Count the views with evidence that see each face: labeled.ply faces get uint view_count and float "
+                "visible_area (pixels)");
+  cmd->add_flag("--vertex-labels", a->vertex_labels,
+                "labeled.ply vertices get int label and uchar red green blue: the area-weighted majority of their "
+                "faces' classes");
+  cmd->add_flag("--plain-ply", a->plain_ply,
+                "Also write labeled_colors.ply: vertices (x y z, class colour) and faces only, for MeshLab and "
+                "CloudCompare");
   cmd->add_flag("--glb", a->glb,
                 "Also write labeled.glb (glTF 2.0: class feature IDs, property table, vertex colours) and tileset.json "
                 "(3D Tiles 1.1), with the scene's crs.txt");
@@ -205,6 +221,7 @@ Run add_label_command(CLI::App& app)
     o.robust.multiscale = a->robust_multiscale == "on";
     o.local.normalization = from_word(a->normalization, o.local.normalization);
     o.histograms_from = from_word(a->histograms_from, o.histograms_from);
+    o.unseen = from_word(a->unseen, o.unseen);
     if (!a->up.empty()) o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
     o.data.visibility.backend = from_word(a->backend, o.data.visibility.backend);
     if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
@@ -278,9 +295,21 @@ Run add_label_command(CLI::App& app)
     // All outputs or none: written into a staging folder, moved into --out at the end.
     Staged_output_folder staged(a->out);
     // An older run's overlays (or GLB, or one of sml export's) go when this one writes none.
-    staged.also_replaces({"overlays", "labeled.glb", "tileset.json"});
+    staged.also_replaces({"overlays", "labeled.glb", "tileset.json", "labeled_colors.ply"});
+    const std::vector<int> vertex_labels = a->vertex_labels || a->plain_ply
+                                             ? input_vertex_labels(scene.mesh, result.labels)
+                                             : std::vector<int>();
+    Labeled_ply_properties ply_properties;
+    ply_properties.label_probabilities = &result.posteriors;
+    if (o.face_visibility) {
+      ply_properties.view_count = &result.view_count;
+      ply_properties.visible_area = &result.visible_area;
+    }
+    if (a->vertex_labels) ply_properties.vertex_labels = &vertex_labels;
     write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, result.labels, scene.classes,
-                      result.posteriors);
+                      ply_properties);
+    if (a->plain_ply)
+      write_plain_color_ply(staged.path("labeled_colors.ply"), scene.mesh, scene.origin, vertex_labels, scene.classes);
     write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, result.labels, scene.classes);
     write_face_labels(staged.path("labels.txt"), result.labels);
     if (a->glb) {
@@ -336,6 +365,7 @@ Run add_label_command(CLI::App& app)
                          {"labeled_obj", (a->out / "labeled.obj").string()},
                          {"labeled_mtl", (a->out / "labeled.mtl").string()},
                          {"labels", (a->out / "labels.txt").string()}};
+    if (a->plain_ply) report["outputs"]["labeled_colors_ply"] = (a->out / "labeled_colors.ply").string();
     if (a->glb) {
       report["outputs"]["labeled_glb"] = (a->out / "labeled.glb").string();
       report["outputs"]["tileset"] = (a->out / "tileset.json").string();

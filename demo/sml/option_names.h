@@ -34,6 +34,11 @@ inline const Option_words<Histogram_source>& words(Histogram_source)
                                                 {Histogram_source::ground_truth, "gt"}};
   return w;
 }
+inline const Option_words<Unseen_faces>& words(Unseen_faces)
+{
+  static const Option_words<Unseen_faces> w{{Unseen_faces::neighbours, "neighbours"}, {Unseen_faces::void_label, "void"}};
+  return w;
+}
 inline const Option_words<Visibility_backend>& words(Visibility_backend)
 {
   static const Option_words<Visibility_backend> w{{Visibility_backend::rasterize, "rasterize"},

@@ -53,6 +53,8 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
   j["hard_confidence"] = o.data.hard_confidence;
   j["visibility"] = word(o.data.visibility.backend);
   j["cull_back_faces"] = o.data.visibility.cull_back_faces;
+  j["unseen"] = word(o.unseen);
+  j["face_visibility"] = o.face_visibility;
   return j;
 }
 

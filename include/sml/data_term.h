@@ -51,6 +51,8 @@ struct Data_term_options
   Class_palette palette;
   /// Called after each view with (views done, views total); may be empty.
   std::function<void(std::size_t, std::size_t)> progress;
+  /// Count, per face, the views with evidence that see it (Class_evidence::view_count).
+  bool count_views = false;
 };
 
 /// Per-view facts of the accumulation, for the report.
@@ -76,6 +78,10 @@ struct Class_evidence
   int num_classes = 0;
   std::vector<double> mass;
   std::vector<float> seen_area;
+  /// Per face, the views with evidence through which it was seen (a positive
+  /// area), when Data_term_options::count_views; else empty. An integer count
+  /// made in the views' order: the same for any number of threads.
+  std::vector<std::uint32_t> view_count;
   std::vector<View_coverage> views;
 
   std::size_t num_faces() const { return seen_area.size(); }

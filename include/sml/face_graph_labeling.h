@@ -12,6 +12,7 @@
 
 #include <sml/face_graph_data_term.h>
 #include <sml/internal/run_labeling.h>
+#include <sml/io/vertex_labels.h>
 #include <sml/label_faces.h>
 #include <sml/named_parameters.h>
 
@@ -80,7 +81,11 @@ Labeling_report label_face_graph(const TriangleMesh& tm, const std::vector<View>
   using CGAL::parameters::choose_parameter;
   using CGAL::parameters::get_parameter;
   return run_with_threads(np, [&] {
-    const Labeling_options options = labeling_options_from(np);
+    Labeling_options options = labeling_options_from(np);
+    const auto view_count_map = get_parameter(np, internal_np::face_view_count_map);
+    const auto visible_area_map = get_parameter(np, internal_np::face_visible_area_map);
+    if constexpr (is_given<decltype(view_count_map)> || is_given<decltype(visible_area_map)>)
+      options.face_visibility = true;
     const Triangle_arrays triangles = face_graph_triangle_arrays(tm, np);
     const std::optional<std::vector<Eigen::Vector3d>> normals = face_graph_normals(tm, np);
     const std::vector<int> ground_truth =
@@ -100,6 +105,20 @@ Labeling_report label_face_graph(const TriangleMesh& tm, const std::vector<View>
     std::vector<float>* posteriors = choose_parameter(get_parameter(np, internal_np::face_posteriors),
                                                       static_cast<std::vector<float>*>(nullptr));
     if (posteriors) *posteriors = std::move(result.posteriors);
+    // The per-face visibility figures (none when the data costs were given: the maps are left as they are).
+    if constexpr (is_given<decltype(view_count_map)>)
+      if (!result.view_count.empty())
+        for (const auto f : faces(tm)) put(view_count_map, f, result.view_count[get(fim, f)]);
+    if constexpr (is_given<decltype(visible_area_map)>)
+      if (!result.visible_area.empty())
+        for (const auto f : faces(tm)) put(visible_area_map, f, result.visible_area[get(fim, f)]);
+    const auto vertex_map = get_parameter(np, internal_np::vertex_label_map);
+    if constexpr (is_given<decltype(vertex_map)>) {
+      const std::vector<int> vl = vertex_labels(triangles, result.labels);
+      const auto vim = CGAL::get_initialized_vertex_index_map(tm, np);
+      using Vertex_label = typename boost::property_traits<std::decay_t<decltype(vertex_map)>>::value_type;
+      for (const auto v : vertices(tm)) put(vertex_map, v, static_cast<Vertex_label>(vl[get(vim, v)]));
+    }
     return result.report;
   });
 }
@@ -234,6 +253,23 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{face_posteriors}
 ///     \cgalParamType{`std::vector<float>*`} \cgalParamDescription{receives the data-term posteriors, faces x classes} \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{unseen}
+///     \cgalParamType{`sml::Unseen_faces`} \cgalParamDescription{the faces no view with evidence sees: labeled from
+///       their neighbours, or -1 (`void_label`; they still take part in the solve)} \cgalParamDefault{`neighbours`}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{face_visibility}
+///     \cgalParamType{`bool`} \cgalParamDescription{count each face's views (Scene_labeling::view_count)} \cgalParamDefault{false}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{face_view_count_map, face_visible_area_map}
+///     \cgalParamType{writable face property maps, integer and floating-point values}
+///     \cgalParamDescription{receive each face's number of views with evidence that see it and its visible area in
+///       pixels (implies `face_visibility`)} \cgalParamDefault{none}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{vertex_label_map}
+///     \cgalParamType{a writable vertex property map, integer values}
+///     \cgalParamDescription{receives each vertex's label: the area-weighted majority of its faces' classes, void
+///       faces ignored unless all are (vertex_labels_from_faces())} \cgalParamDefault{none}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{threads}
 ///     \cgalParamType{`int`} \cgalParamDescription{worker threads; the result does not depend on it} \cgalParamDefault{0: all cores}

@@ -38,6 +38,10 @@ enum class Prior_kind { local, none, gravity, global, robust };
 /// Where the local histograms come from: the coarse labeling (the method), or
 /// the ground-truth face labels (an oracle, for analysis only).
 enum class Histogram_source { coarse, ground_truth };
+/// What the faces that no view with evidence sees get (Labeling_report::unseen_faces):
+/// `neighbours`, the label the solve gives them from their neighbours (their
+/// data cost is uniform); `void_label`, label -1 (no class).
+enum class Unseen_faces { neighbours, void_label };
 
 /// The registry name of a built-in prior ("local", "none", ...).
 const char* prior_name(Prior_kind prior);
@@ -123,6 +127,15 @@ struct Labeling_options
   Potts_solver solver_backend;
   /// Visibility, likelihood source, palette and progress of the data term.
   Data_term_options data;
+  /// The unseen faces: labeled from their neighbours (default) or -1. They take
+  /// part in the solve either way (uniform data cost), so the seen faces' labels
+  /// and the report's energies do not depend on this; `void_label` then sets
+  /// the unseen faces to -1. With data costs of the caller's own no face is
+  /// known to be unseen, and nothing is set.
+  Unseen_faces unseen = Unseen_faces::neighbours;
+  /// Fill Scene_labeling::view_count and visible_area (off: the views are not
+  /// counted and neither is kept).
+  bool face_visibility = false;
   /// Called at the end of each stage with its name ("visibility+data", "graph",
   /// "coarse solve", "prior", "fine solve"), in that order, by every entry
   /// point; stages an entry point skips (data costs given, argmax) are not
@@ -178,6 +191,13 @@ struct Scene_labeling
 {
   std::vector<int> labels;
   std::vector<float> posteriors;  ///< normalised data-term posteriors, faces x classes (empty when costs were given)
+  /// With Labeling_options::face_visibility (else empty; empty too when the data
+  /// costs were given): per face, the number of views with evidence
+  /// (View_coverage::evidence) that see it, and its visible projected area in
+  /// those views' pixels (Class_evidence::seen_area: whole pixels plus the
+  /// fractions of sub-pixel facets). A face is unseen where both are 0.
+  std::vector<std::uint32_t> view_count;
+  std::vector<float> visible_area;
   Labeling_report report;
 };
 

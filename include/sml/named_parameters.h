@@ -51,6 +51,8 @@ namespace sml {
   X(global_epsilon, double, global.epsilon, "global prior: floor of the posterior (default 1e-3)")               \
   X(up, Eigen::Vector3d, up, "the up direction of the gravity prior (default +Z)")                               \
   X(histograms_from, Histogram_source, histograms_from, "coarse (default) or ground_truth (oracle)")              \
+  X(unseen, Unseen_faces, unseen, "unseen faces: neighbours (default) or void_label (-1)")                        \
+  X(face_visibility, bool, face_visibility, "count each face's views and keep its visible area (default false)")  \
   X(max_sweeps, int, solver.max_sweeps, "alpha-expansion sweeps at most (default 20)")                           \
   X(relative_tolerance, double, solver.relative_tolerance, "stop below this relative gain (default 1e-6)")       \
   X(capacity_precision, Capacity_precision, solver.capacity_precision, "max-flow capacities (default double)")  \
@@ -76,6 +78,9 @@ enum threads_t { threads };
 enum labeling_options_t { labeling_options };
 enum ground_truth_labels_t { ground_truth_labels };
 enum face_posteriors_t { face_posteriors };
+enum face_view_count_map_t { face_view_count_map };
+enum face_visible_area_map_t { face_visible_area_map };
+enum vertex_label_map_t { vertex_label_map };
 } // namespace internal_np
 
 namespace parameters {
@@ -103,6 +108,22 @@ using Posteriors_output = std::vector<float>*;
 /// Receives the normalised data-term posteriors.
 SML_NAMED_PARAMETER(face_posteriors, Posteriors_output, , )
 #undef SML_NAMED_PARAMETER
+
+// Output property maps: any type of map, so templates of their own.
+#define SML_OUTPUT_MAP_PARAMETER(NAME)                                                                       \
+  template <typename PropertyMap, typename Base = Default_named_parameters>                                 \
+  CGAL::Named_function_parameters<PropertyMap, internal_np::NAME##_t, Base> NAME(const PropertyMap& map,    \
+                                                                                 const Base& base = Base()) \
+  {                                                                                                         \
+    return CGAL::Named_function_parameters<PropertyMap, internal_np::NAME##_t, Base>(map, base);            \
+  }
+/// Receives each face's count of views with evidence that see it (implies face_visibility).
+SML_OUTPUT_MAP_PARAMETER(face_view_count_map)
+/// Receives each face's visible projected area, in pixels (implies face_visibility).
+SML_OUTPUT_MAP_PARAMETER(face_visible_area_map)
+/// Receives each vertex's label: the area-weighted majority of its faces' (io/vertex_labels.h).
+SML_OUTPUT_MAP_PARAMETER(vertex_label_map)
+#undef SML_OUTPUT_MAP_PARAMETER
 
 /// The solver chosen by its tag, as `CGAL::alpha_expansion_graphcut` takes one.
 template <typename Base = Default_named_parameters>

@@ -78,6 +78,12 @@ class Result:
     @property
     def energy(self) -> float: ...
     @property
+    def view_count(self) -> Optional[npt.NDArray[np.uint32]]: ...
+    @property
+    def visible_area(self) -> Optional[npt.NDArray[np.float32]]: ...
+    @property
+    def vertex_labels(self) -> Optional[npt.NDArray[np.int32]]: ...
+    @property
     def report(self) -> Dict[str, Any]: ...
 
 ViewLike = Union[View, Dict[str, Any]]
@@ -98,6 +104,7 @@ def label(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLik
           robust_confidence: float = ..., robust_agreement: bool = ..., robust_pseudo_count: float = ...,
           robust_multiscale: bool = ..., solver: str = ..., max_sweeps: int = ..., tolerance: float = ...,
           hard_confidence: float = ..., visibility: str = ..., cull_back_faces: bool = ...,
+          unseen: str = ..., face_visibility: bool = ..., vertex_labels: bool = False,
           threads: Optional[int] = None, progress: Progress = None) -> Result: ...
 
 def label_scene(scene: Union[str, Scene], *, out: Optional[str] = None, likelihoods: Likelihoods = None,
@@ -113,6 +120,7 @@ def label_scene(scene: Union[str, Scene], *, out: Optional[str] = None, likeliho
                 robust_confidence: float = ..., robust_agreement: bool = ..., robust_pseudo_count: float = ...,
                 robust_multiscale: bool = ..., solver: str = ..., max_sweeps: int = ..., tolerance: float = ...,
                 hard_confidence: float = ..., visibility: str = ..., cull_back_faces: bool = ...,
+                unseen: str = ..., face_visibility: bool = ..., vertex_labels: bool = False,
                 threads: Optional[int] = None, progress: Progress = None) -> Result: ...
 
 def data_costs(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLike],

@@ -402,6 +402,8 @@ py::dict default_labeling_keywords()
   d["hard_confidence"] = o.data.hard_confidence;
   d["visibility"] = cli::word(o.data.visibility.backend);
   d["cull_back_faces"] = o.data.visibility.cull_back_faces;
+  d["unseen"] = cli::word(o.unseen);
+  d["face_visibility"] = o.face_visibility;
   d["threads"] = py::none();
   d["progress"] = py::none();
   return d;
@@ -478,6 +480,8 @@ py::object apply_labeling_keywords(Labeling_options& o, py::dict keywords, int& 
     else if (key == "hard_confidence") o.data.hard_confidence = float(number_keyword(value, key, 0.0, 1.0));
     else if (key == "visibility") o.data.visibility.backend = enum_keyword(value, o.data.visibility.backend, key);
     else if (key == "cull_back_faces") o.data.visibility.cull_back_faces = value.cast<bool>();
+    else if (key == "unseen") o.unseen = enum_keyword(value, o.unseen, key);
+    else if (key == "face_visibility") o.face_visibility = value.cast<bool>();
     else if (key == "threads") threads = value.is_none() ? 0 : int_keyword(value, key, 0, 4096);
     else if (key == "progress") progress = py::reinterpret_borrow<py::object>(value);
   }

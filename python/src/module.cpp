@@ -19,6 +19,7 @@
 #include <sml/io/crs.h>
 #include <sml/io/gltf_writer.h>
 #include <sml/io/scene_io.h>
+#include <sml/io/vertex_labels.h>
 #include <sml/label_faces.h>
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/mrf/mesh_potts_graph.h>
@@ -73,6 +74,9 @@ struct Result
 {
   py::array labels, posteriors;
   py::object energy = py::none();  ///< None with method='argmax' (no energy)
+  /// face_visibility=True: (F,) uint32 views with evidence per face, (F,) float32 visible pixels; else None.
+  py::object view_count = py::none(), visible_area = py::none();
+  py::object vertex_labels = py::none();  ///< vertex_labels=True: (V,) int32; else None
   py::dict report;
 };
 
@@ -103,6 +107,8 @@ Result make_result(Scene_labeling&& labeling, const Labeling_options& o, std::si
   if (o.method != Labeling_method::argmax) r.energy = py::float_(lr.total_energy);
   r.report = json_to_python(report.dump()).cast<py::dict>();
   if (report_out) *report_out = std::move(report);
+  if (!labeling.view_count.empty()) r.view_count = to_numpy(std::move(labeling.view_count), {py::ssize_t(F)});
+  if (!labeling.visible_area.empty()) r.visible_area = to_numpy(std::move(labeling.visible_area), {py::ssize_t(F)});
   r.labels = to_numpy(std::move(labeling.labels), {py::ssize_t(F)});
   if (labeling.posteriors.size() == F * num_classes)
     r.posteriors = to_numpy(std::move(labeling.posteriors), {py::ssize_t(F), py::ssize_t(num_classes)});
@@ -145,7 +151,18 @@ struct Extra_outputs
   bool glb = false;
   bool overlays = false;
   Visibility_options visibility;  ///< how the overlays render the mesh (the data term's)
+  /// labeled.ply's optional properties (face_visibility=True, vertex_labels=True)
+  const std::vector<std::uint32_t>* view_count = nullptr;
+  const std::vector<float>* visible_area = nullptr;
+  const std::vector<int>* vertex_labels = nullptr;
 };
+
+/// The keyword `vertex_labels` (not a labeling option: the labels of the vertices, made from the faces'), taken out.
+bool take_vertex_labels_keyword(py::kwargs& kwargs)
+{
+  const py::object value = kwargs.attr("pop")("vertex_labels", false);
+  return value.cast<bool>();
+}
 
 void write_label_outputs(const std::filesystem::path& out, const Scene& scene, const std::vector<Class_info>& classes,
                          const std::vector<int>& labels, const std::vector<float>& posteriors, nlohmann::json report,
@@ -156,7 +173,12 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
   if (ec || !std::filesystem::is_directory(out))
     throw Output_error(out.string() + ": cannot create the output folder" + (ec ? " (" + ec.message() + ")" : ""));
   Staged_output_folder staged(out);
-  write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, labels, classes, posteriors);
+  Labeled_ply_properties ply_properties;
+  ply_properties.label_probabilities = &posteriors;
+  ply_properties.view_count = extra.view_count;
+  ply_properties.visible_area = extra.visible_area;
+  ply_properties.vertex_labels = extra.vertex_labels;
+  write_labeled_ply(staged.path("labeled.ply"), scene.mesh, scene.origin, labels, classes, ply_properties);
   write_labeled_obj(staged.path("labeled.obj"), scene.mesh, scene.origin, labels, classes);
   write_face_labels(staged.path("labels.txt"), labels);
   staged.also_replaces({"overlays", "labeled.glb", "tileset.json"});  // an older run's go when this one writes none
@@ -233,6 +255,7 @@ internal::Labeling_input pipeline_input(Array_inputs& in)
 Result label_arrays(py::object vertices, py::object faces, py::object views_obj, py::object classes_obj,
                     py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
 {
+  const bool want_vertex_labels = take_vertex_labels_keyword(kwargs);
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
   const std::vector<int> gt =
     ground_truth_from_python(ground_truth, in.mesh.num_faces(), int(in.classes.size()));
@@ -241,8 +264,16 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
   Scene_labeling labeling;
   internal::Labeling_input input = pipeline_input(in);
   input.ground_truth = &gt;
-  run_without_gil([&] { labeling = internal::run_labeling(input, in.o); }, in.threads, *in.cancel);
-  return make_result(std::move(labeling), in.o, in.classes.size());
+  std::vector<int> vertex_labels;  // in the order of `vertices`
+  run_without_gil(
+    [&] {
+      labeling = internal::run_labeling(input, in.o);
+      if (want_vertex_labels) vertex_labels = sml::vertex_labels(in.mesh.triangles, labeling.labels);
+    },
+    in.threads, *in.cancel);
+  Result r = make_result(std::move(labeling), in.o, in.classes.size());
+  if (want_vertex_labels) r.vertex_labels = to_numpy(std::move(vertex_labels), {py::ssize_t(in.mesh.triangles.points.size())});
+  return r;
 }
 
 Scene_read_options read_options_of(py::object cameras, py::object classes_file, bool require_likelihoods,
@@ -274,6 +305,7 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
                       py::object max_memory, bool strict, bool glb, bool overlays, py::kwargs kwargs)
 {
   const auto start = std::chrono::steady_clock::now();
+  const bool want_vertex_labels = take_vertex_labels_keyword(kwargs);
   // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
   if (!images.is_none() && !likelihoods.is_none())
     throw Input_error("images", "give either images= (scores from the photos) or likelihoods=, not both");
@@ -344,9 +376,11 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
   nlohmann::json report;
   double write_seconds = 0;
   std::vector<int> labels_copy;
+  std::vector<int> vertex_labels;  // the scene file's vertices, as labeled.ply's
   run_without_gil(
     [&] {
       labeling = label_views(scene->mesh, scene->views, classes, o, scene->gt_faces);
+      if (want_vertex_labels) vertex_labels = input_vertex_labels(scene->mesh, labeling.labels);
       if (out_dir) {
         const auto t = std::chrono::steady_clock::now();
         nlohmann::json partial;
@@ -359,12 +393,20 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
                               {"fine", r.fine_seconds}};
         cancel->check();
         write_label_outputs(*out_dir, *scene, classes, labeling.labels, labeling.posteriors, partial,
-                            used_classes_file, Extra_outputs{glb, overlays, o.data.visibility});
+                            used_classes_file,
+                            Extra_outputs{glb, overlays, o.data.visibility,
+                                          o.face_visibility ? &labeling.view_count : nullptr,
+                                          o.face_visibility ? &labeling.visible_area : nullptr,
+                                          want_vertex_labels ? &vertex_labels : nullptr});
         write_seconds = seconds_since(t);
       }
     },
     threads, *cancel);
   Result r = make_result(std::move(labeling), o, classes.size());
+  if (want_vertex_labels) {
+    const py::ssize_t V = py::ssize_t(vertex_labels.size());
+    r.vertex_labels = to_numpy(std::move(vertex_labels), {V});
+  }
   r.report["seconds"]["load"] = load_seconds;
   if (out_dir) r.report["seconds"]["write"] = write_seconds;
   r.report["seconds"]["total"] = seconds_since(start);
@@ -624,6 +666,12 @@ PYBIND11_MODULE(_sml, m)
   py::class_<Result>(m, "Result", "What a labeling returns.")
     .def_readonly("labels", &Result::labels, "(F,) int32 class per face")
     .def_readonly("posteriors", &Result::posteriors, "(F, C) float32 normalised data-term posteriors")
+    .def_readonly("view_count", &Result::view_count,
+                  "(F,) uint32 views with evidence that see each face (face_visibility=True), else None")
+    .def_readonly("visible_area", &Result::visible_area,
+                  "(F,) float32 visible projected area of each face in pixels (face_visibility=True), else None")
+    .def_readonly("vertex_labels", &Result::vertex_labels,
+                  "(V,) int32 area-weighted majority of each vertex's faces, -1 void (vertex_labels=True), else None")
     .def_readonly("energy", &Result::energy,
                   "total energy of the labeling (report['result']['energy']), None with method='argmax'")
     .def_readonly("report", &Result::report, "the report as a dict (report.json's parameters, result, seconds)")

@@ -192,6 +192,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   ev.num_classes = C;
   ev.mass.assign(F * std::size_t(C), 0.0);
   ev.seen_area.assign(F, 0.f);
+  if (options.count_views) ev.view_count.assign(F, 0);
   ev.views.resize(views.size());
 
   // Slot maps are large (4 bytes per face); keep one per token in flight.
@@ -259,6 +260,8 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           for (int l = 0; l < C; ++l) dst[l] += src[l];
           ev.seen_area[f] += c->area[i];
         }
+        if (c->has_evidence && options.count_views)  // its own loop: nothing added to the one above when off
+          for (std::size_t i = 0; i < c->faces.size(); ++i) ev.view_count[c->faces[i]] += c->area[i] > 0.f ? 1 : 0;
         ev.views[c->view] = std::move(c->coverage);
         ++done;
         if (options.progress) options.progress(done, views.size());

@@ -168,6 +168,13 @@ static void check_weights(const Labeling_options& options)
     }
 }
 
+/// Unseen_faces::void_label: label -1 for every face that no view with evidence sees.
+static void void_unseen_faces(std::vector<int>& labels, const std::vector<float>& seen_area)
+{
+  for (std::size_t f = 0; f < labels.size() && f < seen_area.size(); ++f)
+    if (!(seen_area[f] > 0.f)) labels[f] = -1;
+}
+
 Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& options)
 {
   check_weights(options);
@@ -183,15 +190,23 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
 
   std::optional<Class_evidence> evidence;
   std::vector<float> own_costs;
+  std::vector<float> void_seen_area;  // kept for Unseen_faces::void_label
   if (!in.data_costs) {
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
     const auto t0 = Clock::now();
-    evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, options.data);  // stage 1
+    Data_term_options data = options.data;
+    data.count_views = data.count_views || options.face_visibility;
+    evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, data);  // stage 1
     report.views = std::move(evidence->views);
     report.unseen_faces = evidence->num_unseen();
     report.faces_without_evidence = faces_without_evidence(*evidence);
     out.posteriors = class_posteriors(*evidence);
     if (in.results) in.results->seen_area = evidence->seen_area;
+    if (options.face_visibility) {
+      out.view_count = std::move(evidence->view_count);
+      out.visible_area = evidence->seen_area;
+    }
+    if (options.unseen == Unseen_faces::void_label) void_seen_area = evidence->seen_area;
     report.data_seconds = seconds_since(t0);
     stage_done(options, "visibility+data");
     if (in.last_stage == Last_stage::data_term) {
@@ -216,6 +231,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   if (options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve) {
     if (!evidence) throw std::invalid_argument("labeling: the argmax method needs views, not data costs");
     out.labels = argmax_labels(*evidence, geometry.adjacency);
+    void_unseen_faces(out.labels, void_seen_area);
     return out;
   }
   if (evidence) {
@@ -224,6 +240,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   }
   const std::vector<float>& costs = in.data_costs ? *in.data_costs : own_costs;
   out.labels = mrf_stages(geometry, costs, in, ground_truth, options, report);
+  void_unseen_faces(out.labels, void_seen_area);  // after the solve: see Labeling_options::unseen
   return out;
 }
 

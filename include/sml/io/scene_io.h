@@ -8,6 +8,7 @@
 #include <sml/scene.h>
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -138,6 +139,30 @@ void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, cons
 void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
                        const std::vector<int>& labels, const std::vector<Class_info>& classes,
                        const std::vector<float>& label_probabilities);
+
+/// The optional properties of labeled.ply; a null pointer leaves its property out.
+struct Labeled_ply_properties
+{
+  /// Face `list uchar float label_probabilities`, faces x classes (Scene_labeling::posteriors).
+  const std::vector<float>* label_probabilities = nullptr;
+  /// Face `uint view_count` and `float visible_area` (Scene_labeling::view_count, visible_area).
+  const std::vector<std::uint32_t>* view_count = nullptr;
+  const std::vector<float>* visible_area = nullptr;
+  /// Vertex `int label` and `uchar red green blue` (its class colour, grey for -1), one per
+  /// written vertex: input_vertex_labels() (io/vertex_labels.h).
+  const std::vector<int>* vertex_labels = nullptr;
+};
+
+/// write_labeled_ply with the properties of `properties` that are given: the
+/// vertex element `double x y z [int label uchar red green blue]`, the face
+/// element `list uchar int vertex_indices, int label, uchar red green blue
+/// [list uchar float label_probabilities] [uint view_count] [float
+/// visible_area]`, in that order. With none given, the file is byte for byte
+/// the one of the overloads above.
+/// 	hrows std::invalid_argument for a property of the wrong size
+void write_labeled_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin,
+                       const std::vector<int>& labels, const std::vector<Class_info>& classes,
+                       const Labeled_ply_properties& properties);
 
 /// Writes `mesh` (with origin added back) as binary PLY (a repaired mesh as the file had it, as write_labeled_ply).
 void write_mesh_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen::Vector3d& origin);
