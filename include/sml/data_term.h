@@ -27,6 +27,7 @@
 #include <sml/likelihood_source.h>
 #include <sml/scene.h>
 #include <sml/visibility.h>
+#include <sml/visibility_cache.h>
 
 #include <array>
 #include <cstdint>
@@ -53,6 +54,9 @@ struct Data_term_options
   std::function<void(std::size_t, std::size_t)> progress;
   /// Count, per face, the views with evidence that see it (Class_evidence::view_count).
   bool count_views = false;
+  /// Where each view's face-ID buffer is kept between runs (visibility_cache.h);
+  /// null: rendered every time. Data costs and labels are the same bit for bit.
+  std::shared_ptr<const Visibility_cache> visibility_cache;
 };
 
 /// Per-view facts of the accumulation, for the report.
@@ -67,6 +71,10 @@ struct View_coverage
   /// Some pixel gave a class a score above zero. A used view without evidence
   /// (all-zero scores, all "unknown" labels) counts as seeing no face.
   bool evidence = false;
+  /// Whether the view's visibility came from Data_term_options::visibility_cache.
+  Visibility_cache_outcome visibility_cache = Visibility_cache_outcome::not_used;
+  /// Why its entry was not used (corrupt) or could not be written; empty otherwise.
+  std::string visibility_cache_problem;
 };
 
 /// \f$S_f(l)\f$ for every facet, row-major `num_faces x num_classes`, and the

@@ -404,6 +404,7 @@ py::dict default_labeling_keywords()
   d["cull_back_faces"] = o.data.visibility.cull_back_faces;
   d["unseen"] = cli::word(o.unseen);
   d["face_visibility"] = o.face_visibility;
+  d["visibility_cache"] = py::none();
   d["threads"] = py::none();
   d["progress"] = py::none();
   return d;
@@ -482,6 +483,9 @@ py::object apply_labeling_keywords(Labeling_options& o, py::dict keywords, int& 
     else if (key == "cull_back_faces") o.data.visibility.cull_back_faces = value.cast<bool>();
     else if (key == "unseen") o.unseen = enum_keyword(value, o.unseen, key);
     else if (key == "face_visibility") o.face_visibility = value.cast<bool>();
+    else if (key == "visibility_cache")  // a folder (str or os.PathLike), created when missing
+      o.data.visibility_cache = std::make_shared<const Visibility_cache>(
+        py::str(py::module_::import("os").attr("fspath")(value)).cast<std::string>());
     else if (key == "threads") threads = value.is_none() ? 0 : int_keyword(value, key, 0, 4096);
     else if (key == "progress") progress = py::reinterpret_borrow<py::object>(value);
   }

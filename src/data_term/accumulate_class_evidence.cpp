@@ -12,6 +12,7 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 namespace sml {
 
@@ -210,6 +211,10 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     pool.push_back(std::move(s));
   };
 
+  // The mesh's key, once for every view (a few milliseconds per million faces).
+  std::optional<Mesh_digest> digest;
+  if (options.visibility_cache) digest = mesh_digest(visibility.triangles());
+
   std::size_t next = 0, done = 0;
   const std::size_t tokens = std::size_t(tbb::this_task_arena::max_concurrency()) + 1;
   // The contributions are owned here, not by the pipeline: only view indices
@@ -240,7 +245,16 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           Likelihood_image& image = *loaded;
           image.hard_confidence = options.hard_confidence;
           const Camera cam = internal::camera_for_image(view, image.width(), image.height(), source->origin(v, view));
-          const Face_id_buffer buffer = visibility.render(cam, view.pose, options.visibility);
+          Face_id_buffer buffer;
+          if (options.visibility_cache) {
+            Visibility_cache::Result cached =
+              options.visibility_cache->render(visibility, *digest, view.name, v, cam, view.pose, options.visibility);
+            buffer = std::move(cached.buffer);
+            out->coverage.visibility_cache = cached.outcome;
+            out->coverage.visibility_cache_problem = std::move(cached.problem);
+          } else {
+            buffer = visibility.render(cam, view.pose, options.visibility);
+          }
           out->coverage.width = image.width();
           out->coverage.height = image.height();
           out->coverage.used = true;
