@@ -205,10 +205,21 @@ std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int
     lo[a] = std::int64_t(block[a]) * N - halo;
     hi[a] = (std::int64_t(block[a]) + 1) * N + halo;  // exclusive
   }
+  // Only the blocks that exist: a halo larger than the scene costs the scene, not the halo cubed.
+  std::array<std::int64_t, 3> d_lo{}, d_hi{};
+  for (int a = 0; a < 3; ++a) {
+    std::int64_t b_lo = block[a], b_hi = block[a];
+    for (const Cell_coordinates& b : plan.tiles) {
+      b_lo = std::min<std::int64_t>(b_lo, b[a]);
+      b_hi = std::max<std::int64_t>(b_hi, b[a]);
+    }
+    d_lo[a] = std::max(-reach, b_lo - block[a]);
+    d_hi[a] = std::min(reach, b_hi - block[a]);
+  }
   std::vector<std::uint32_t> region;
-  for (std::int64_t dz = -reach; dz <= reach; ++dz)
-    for (std::int64_t dy = -reach; dy <= reach; ++dy)
-      for (std::int64_t dx = -reach; dx <= reach; ++dx) {
+  for (std::int64_t dz = d_lo[2]; dz <= d_hi[2]; ++dz)
+    for (std::int64_t dy = d_lo[1]; dy <= d_hi[1]; ++dy)
+      for (std::int64_t dx = d_lo[0]; dx <= d_hi[0]; ++dx) {
         const std::int64_t b[3] = {block[0] + dx, block[1] + dy, block[2] + dz};
         if (b[0] < INT32_MIN || b[0] > INT32_MAX || b[1] < INT32_MIN || b[1] > INT32_MAX || b[2] < INT32_MIN ||
             b[2] > INT32_MAX)
