@@ -246,7 +246,17 @@ TEST_F(Unseen_faces, AViewWithoutEvidenceCountsNoFace)
   ASSERT_FALSE(r.report.views.at(1).evidence);
   const std::vector<std::uint32_t> independent = count_views_by_rendering(s, r.report, o.data.visibility);
   EXPECT_EQ(r.view_count, independent);
-  for (const std::uint32_t c : r.view_count) ASSERT_LE(c, 1u) << "only the first view counts";
+  // Counted as if it had evidence, the second view would add faces: it is left out, not empty.
+  sml::Labeling_report as_if = r.report;
+  as_if.views.at(1).evidence = true;
+  const std::vector<std::uint32_t> with_second = count_views_by_rendering(s, as_if, o.data.visibility);
+  std::size_t more = 0;
+  for (std::size_t f = 0; f < with_second.size(); ++f) {
+    ASSERT_GE(with_second[f], r.view_count[f]);
+    ASSERT_LE(with_second[f], r.view_count[f] + 1);
+    more += with_second[f] > r.view_count[f] ? 1 : 0;
+  }
+  EXPECT_GT(more, 0u) << "the second view sees faces";
 }
 
 TEST_F(Unseen_faces, CgalNamedParametersGiveTheLabelsCountsAreasAndVertexLabelsOfLabelScene)
