@@ -22,6 +22,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SmlDependencies)
 include(SmlModules)
+include(SmlPrecompiledHeaders)
 include(GNUInstallDirs)
 
 # The pipeline, one library per stage (scene input -> visibility -> data term

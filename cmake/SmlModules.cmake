@@ -12,6 +12,7 @@ function(sml_add_module name)
       PRIVATE ${PROJECT_SOURCE_DIR}/src)
     target_link_libraries(sml_${name} PUBLIC ${ARG_DEPENDS})
     target_compile_options(sml_${name} PRIVATE -Wall -Wextra)
+    sml_precompiled_headers(sml_${name} library)
   else()
     add_library(sml_${name} INTERFACE)
     target_include_directories(sml_${name} INTERFACE

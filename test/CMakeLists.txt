@@ -21,6 +21,7 @@ foreach(stage core io visibility data_term priors mrf evaluation synth pipeline 
     endif()
     target_link_libraries(test_${stage} PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
     target_include_directories(test_${stage} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    sml_precompiled_headers(test_${stage} test)
     target_compile_definitions(test_${stage} PRIVATE
       SML_TEST_DATA_DIR="${SML_TEST_DATA_DIR}"
       SML_BINARY_DIR="${PROJECT_BINARY_DIR}"

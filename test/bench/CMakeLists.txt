@@ -12,6 +12,7 @@ option(SML_BENCH_SOLVER "Build the solver's timing program bench_alpha_expansion
 if(SML_BENCH_SOLVER)
   add_executable(bench_alpha_expansion bench_alpha_expansion.cpp)
   target_link_libraries(bench_alpha_expansion PRIVATE sml_mrf CLI11::CLI11)
+  sml_precompiled_headers(bench_alpha_expansion program)
   target_include_directories(bench_alpha_expansion PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
   add_test(NAME bench_alpha_expansion_20k COMMAND bench_alpha_expansion --faces 20000)
   set_tests_properties(bench_alpha_expansion_20k PROPERTIES LABELS bench)
