@@ -10,6 +10,7 @@
 #include "number_checks.h"
 
 #include <sml/atomic_file.h>
+#include <sml/io/fixed_labels.h>
 #include <sml/io/gltf_writer.h>
 #include <sml/io/obj_export.h>
 #include <sml/io/scene_io.h>
@@ -55,6 +56,7 @@ Run add_label_command(CLI::App& app)
   struct Args
   {
     std::filesystem::path scene, out, cameras, classes;
+    std::filesystem::path fixed_labels;  // corrections by hand
     Labeling_options o;
     std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
     std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
@@ -66,9 +68,11 @@ Run add_label_command(CLI::App& app)
     bool overlays = false;
     bool glb = false;  // labeled.glb and tileset.json
     bool strict = false;
+    std::filesystem::path visibility_cache;
     std::string unseen = word(o.unseen);
     bool vertex_labels = false, plain_ply = false;  // labeled.ply's vertex labels, labeled_colors.ply
     std::string solver = solver_or_default(o.solver_backend).name;
+    std::string tile_size = "0";  // Labeling_options::Tiling: untiled
     Segmentation_args seg;  // --images and --segmentation-model: scores from the photos, no likelihood file
   };
   auto a = std::make_shared<Args>();
@@ -118,6 +122,10 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::IsMember(choices(o.local.normalization)))->capture_default_str();
   cmd->add_option("--histograms-from", a->histograms_from, "coarse (the method) or gt (oracle from gt_faces.txt, analysis only)")
     ->check(CLI::IsMember(choices(o.histograms_from)))->capture_default_str();
+  cmd->add_option("--fixed-labels", a->fixed_labels,
+                  "Corrections by hand: faces that keep a class and that the MRF propagates, as 'FACE CLASS' lines "
+                  "(class name or index) or a labeled PLY (its face label; -1 = free) of this mesh "
+                  "(doc/scene_format.md)");
   cmd->add_option("--orientation", a->orientations,
                  "Gravity prior: CLASS=up|down|horizontal|none, overrides classes.txt (repeatable)");
   cmd->add_option("--up", a->up,
@@ -128,6 +136,15 @@ Run add_label_command(CLI::App& app)
                   "reference: it sweeps until no move helps and ignores --max-sweeps and --tolerance)")
     ->check(CLI::IsMember({potts_solver(Sml_alpha_expansion_tag()).name, potts_solver(Cgal_alpha_expansion_tag()).name}))
     ->capture_default_str();
+  cmd->add_option("--tile-size", a->tile_size,
+                  "Solve the MRFs in tiles of N x N x N cells of the local prior's lattice, in parallel (0: untiled; "
+                  "auto: untiled up to 262144 faces, else tiles of about that many faces; never depends on --threads)")
+    ->check(CLI::IsMember({"auto"}) | CLI::Range(0, 1 << 30))->capture_default_str();
+  cmd->add_option("--halo", o.tiling.halo, "Tiled solve: lattice cells of halo solved around each tile")
+    ->check(CLI::Range(0, 1 << 20))->capture_default_str();
+  cmd->add_option("--seam-width", o.tiling.seam_width,
+                  "Tiled solve: faces within this many edges of a tile boundary are re-solved (0: no seam step)")
+    ->check(CLI::Range(0, 1 << 20))->capture_default_str();
   cmd->add_option("--max-sweeps", o.solver.max_sweeps, "Alpha-expansion sweeps at most")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd->add_option("--tolerance", o.solver.relative_tolerance, "Stop when a sweep lowers the energy by less than this fraction")
     ->check(finite_number(0.0, 1.0))->capture_default_str();
@@ -136,6 +153,10 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--visibility", a->backend, "Visibility backend")
     ->check(CLI::IsMember(choices(o.data.visibility.backend)))->capture_default_str();
   cmd->add_flag("--cull-back-faces", o.data.visibility.cull_back_faces, "Facets facing away from a camera are not seen by it");
+  cmd->add_option("--visibility-cache", a->visibility_cache,
+                  "Folder of each view's visibility (created when missing): read back when the mesh, the camera and "
+                  "the visibility options match, else rendered and written; relabeling with new likelihoods or MRF "
+                  "options skips visibility, with the same labels");
   cmd->add_flag("--strict", a->strict,
                 "Refuse to repair the mesh (non-manifold edges or vertices, inconsistent orientation, repeated vertex "
                 "indices): exit 3 naming what would have been repaired, and write nothing");
@@ -175,6 +196,9 @@ Run add_label_command(CLI::App& app)
     Stopwatch total, clock;
     if (!a->up.empty()) check_direction("--up", a->up);  // before any work: a usage error (exit 2)
     make_output_dir(a->out);
+    // A cache that cannot be written is said now (exit 4), before any work.
+    const std::shared_ptr<const Visibility_cache> visibility_cache =
+      a->visibility_cache.empty() ? nullptr : std::make_shared<const Visibility_cache>(a->visibility_cache);
     Scene_read_options read_options;
     read_options.sparse_dir = a->cameras;
     read_options.require_likelihoods = a->seg.images.empty();
@@ -194,6 +218,15 @@ Run add_label_command(CLI::App& app)
       for (View& v : scene.views) v.likelihood_path.clear();  // the network's scores, not the files'
     }
     for (const std::string& spec : a->orientations) apply_orientation_override(spec, scene.classes);
+    const std::vector<int> fixed_labels =
+      a->fixed_labels.empty()
+        ? std::vector<int>()
+        : read_fixed_labels(a->fixed_labels,
+                            {scene.mesh.number_of_faces(), mesh_report.num_points, scene.mesh_path.string()},
+                            scene.classes);
+    const std::size_t fixed_faces = count_fixed_faces(fixed_labels);
+    if (!a->fixed_labels.empty())
+      log(a->fixed_labels.string() + ": " + std::to_string(fixed_faces) + " faces fixed");
     const double load_seconds = clock.lap();
     {
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
@@ -224,7 +257,9 @@ Run add_label_command(CLI::App& app)
     o.unseen = from_word(a->unseen, o.unseen);
     if (!a->up.empty()) o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
     o.data.visibility.backend = from_word(a->backend, o.data.visibility.backend);
+    o.data.visibility_cache = visibility_cache;
     if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
+    o.tiling.tile_size = a->tile_size == "auto" ? Labeling_options::Tiling::automatic : std::stoi(a->tile_size);
     std::shared_ptr<const Network_likelihood_source> network;
     if (segmentation) {
       network = std::make_shared<const Network_likelihood_source>(segmentation, a->seg.images);
@@ -247,7 +282,7 @@ Run add_label_command(CLI::App& app)
     if (o.histograms_from == Histogram_source::ground_truth && scene.gt_faces.empty())
       throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
 
-    const Scene_labeling result = label_scene(scene, o);
+    const Scene_labeling result = label_scene(scene, o, fixed_labels);
     const Labeling_report& r = result.report;
     // A view that sees none of the mesh (wrong pose, another scene's camera) adds
     // nothing to the data term: it is kept, but the user is told, here and in report.json.
@@ -284,6 +319,18 @@ Run add_label_command(CLI::App& app)
                            ") has no class evidence (every score zero or unknown); it counts as seeing no face");
         std::cerr << "sml: warning: " << warnings.back() << std::endl;
       }
+    if (visibility_cache) {
+      const nlohmann::json c = visibility_cache_json(r.views);
+      log("visibility cache " + visibility_cache->folder().string() + ": " + c["views_from_cache"].dump() + " of " +
+          std::to_string(r.views.size()) + " views read, " + c["views_rendered"].dump() + " rendered and written (" +
+          c["missing"].dump() + " missing, " + c["stale"].dump() + " stale, " + c["corrupt"].dump() + " corrupt)");
+      for (const View_coverage& v : r.views)
+        if (!v.visibility_cache_problem.empty()) {
+          warnings.push_back("visibility cache: " + v.visibility_cache_problem +
+                             (v.visibility_cache == Visibility_cache_outcome::corrupt ? "; not used, recomputed" : ""));
+          std::cerr << "sml: warning: " << warnings.back() << std::endl;
+        }
+    }
     log("data term " + std::to_string(r.data_seconds) + " s, " + std::to_string(r.unseen_faces) + " faces unseen");
     if (o.method == Labeling_method::mrf)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
@@ -350,6 +397,9 @@ Run add_label_command(CLI::App& app)
     }
     report["input_repairs"] = mesh_repairs_json(mesh_report, scene.mesh.number_of_vertices());
     report["result"] = labeling_report_json(r, o);
+    report["result"]["fixed_faces"] = fixed_faces;  // kept by every solve (run_labeling checks it)
+    if (!a->fixed_labels.empty())
+      report["inputs"]["fixed_labels"] = {{"file", a->fixed_labels.string()}, {"faces", fixed_faces}};
     report["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
                          {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
                          {"prior", r.prior_seconds},    {"histograms", r.histogram_seconds},

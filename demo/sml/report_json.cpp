@@ -20,6 +20,24 @@ nlohmann::json solve_json(const Alpha_expansion_result& r)
           {"sweeps", r.sweeps},                 {"expansions", r.expansions}, {"seconds", r.seconds}};
 }
 
+nlohmann::json tiling_json(const Labeling_report& r)
+{
+  // The tiles are the same for both solves; an untiled run has tile_size 0.
+  const Tiled_solve_report& any = r.fine_tiling.tiled ? r.fine_tiling : r.coarse_tiling;
+  const auto steps = [](const Tiled_solve_report& t) {
+    if (!t.tiled) return nlohmann::json();
+    nlohmann::json s = nlohmann::json::array();
+    for (const Tiled_solve_step& step : t.steps)
+      s.push_back({{"step", step.name}, {"regions", step.regions}, {"nodes", step.nodes}, {"energy", step.energy},
+                   {"accepted", step.accepted}, {"seconds", step.seconds}});
+    return nlohmann::json({{"initial_energy", t.initial_energy}, {"steps", s}});
+  };
+  return {{"tile_size", any.tiled ? any.options.tile_size : 0}, {"halo", any.options.halo},
+          {"seam_width", any.options.seam_width}, {"tiles", any.tiles}, {"largest_tile", any.largest_tile},
+          {"largest_region", any.largest_region}, {"seam_strips", any.seam_strips},
+          {"seam_batches", any.seam_batches}, {"coarse", steps(r.coarse_tiling)}, {"fine", steps(r.fine_tiling)}};
+}
+
 nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_report& r)
 {
   nlohmann::json j;
@@ -49,13 +67,37 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
   j["up"] = o.up.isZero(0.0) ? nlohmann::json("cameras") : nlohmann::json({o.up.x(), o.up.y(), o.up.z()});
   j["solver"] = solver_or_default(o.solver_backend).name;
   j["max_sweeps"] = o.solver.max_sweeps;
+  j["tile_size"] = o.tiling.tile_size == Labeling_options::Tiling::automatic ? nlohmann::json("auto")
+                                                                            : nlohmann::json(o.tiling.tile_size);
+  j["halo"] = o.tiling.halo;
+  j["seam_width"] = o.tiling.seam_width;
   j["tolerance"] = o.solver.relative_tolerance;
   j["hard_confidence"] = o.data.hard_confidence;
   j["visibility"] = word(o.data.visibility.backend);
   j["cull_back_faces"] = o.data.visibility.cull_back_faces;
   j["unseen"] = word(o.unseen);
   j["face_visibility"] = o.face_visibility;
+  j["visibility_cache"] = o.data.visibility_cache ? nlohmann::json(o.data.visibility_cache->folder().string())
+                                                  : nlohmann::json();
   return j;
+}
+
+nlohmann::json visibility_cache_json(const std::vector<View_coverage>& views)
+{
+  std::size_t counts[5] = {0, 0, 0, 0, 0};
+  nlohmann::json problems = nlohmann::json::array();
+  for (const View_coverage& v : views) {
+    ++counts[int(v.visibility_cache)];
+    if (!v.visibility_cache_problem.empty()) problems.push_back(v.visibility_cache_problem);
+  }
+  const auto n = [&](Visibility_cache_outcome o) { return counts[int(o)]; };
+  return {{"views_from_cache", n(Visibility_cache_outcome::hit)},
+          {"views_rendered", n(Visibility_cache_outcome::missing) + n(Visibility_cache_outcome::stale) +
+                               n(Visibility_cache_outcome::corrupt)},
+          {"missing", n(Visibility_cache_outcome::missing)},
+          {"stale", n(Visibility_cache_outcome::stale)},
+          {"corrupt", n(Visibility_cache_outcome::corrupt)},
+          {"problems", problems}};
 }
 
 nlohmann::json labeling_report_json(const Labeling_report& r, const Labeling_options& o)
@@ -75,10 +117,13 @@ nlohmann::json labeling_report_json(const Labeling_report& r, const Labeling_opt
                      {"covered_pixels", v.covered_pixels},
                      {"visible_faces", v.visible_faces},
                      {"evidence", v.evidence},
-                     {"subpixel_faces", v.subpixel_faces}});
+                     {"subpixel_faces", v.subpixel_faces},
+                     {"visibility_cache", visibility_cache_outcome_name(v.visibility_cache)}});
   j["views"] = views;
+  j["visibility_cache"] = o.data.visibility_cache ? visibility_cache_json(r.views) : nlohmann::json();
   j["coarse"] = solve_json(r.coarse);
   j["fine"] = solve_json(r.fine);
+  j["tiling"] = tiling_json(r);
   j["local_prior"] = {{"non_empty_cells", r.local.non_empty_cells},
                       {"grid", {r.local.grid_dims[0], r.local.grid_dims[1], r.local.grid_dims[2]}},
                       {"counted_faces", r.local.counted_faces},

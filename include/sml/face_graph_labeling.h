@@ -90,6 +90,8 @@ Labeling_report label_face_graph(const TriangleMesh& tm, const std::vector<View>
     const std::optional<std::vector<Eigen::Vector3d>> normals = face_graph_normals(tm, np);
     const std::vector<int> ground_truth =
       choose_parameter(get_parameter(np, internal_np::ground_truth_labels), std::vector<int>());
+    const std::vector<int> fixed_labels =
+      choose_parameter(get_parameter(np, internal_np::fixed_labels), std::vector<int>());
     Labeling_input in;
     in.triangles = &triangles;
     in.adjacency = [&] { return face_graph_adjacency(tm, np); };
@@ -98,6 +100,7 @@ Labeling_report label_face_graph(const TriangleMesh& tm, const std::vector<View>
     in.data_costs = data_costs;
     in.classes = &classes;
     in.ground_truth = &ground_truth;
+    in.fixed_labels = &fixed_labels;
     Scene_labeling result = run_labeling(in, options);
     using Label = typename boost::property_traits<FaceLabelMap>::value_type;
     const auto fim = CGAL::get_initialized_face_index_map(tm, np);
@@ -232,6 +235,10 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///   \cgalParamNBegin{ground_truth_labels}
 ///     \cgalParamType{`std::vector<int>`} \cgalParamDescription{face labels in face-index order, -1 = void} \cgalParamDefault{none}
 ///   \cgalParamNEnd
+///   \cgalParamNBegin{fixed_labels}
+///     \cgalParamType{`std::vector<int>`} \cgalParamDescription{corrections by hand in face-index order: -1 = free,
+///       else the class the face keeps (hard unaries; label_views in label_faces.h)} \cgalParamDefault{none}
+///   \cgalParamNEnd
 ///   \cgalParamNBegin{max_sweeps, relative_tolerance, capacity_precision, sweep_done}
 ///     \cgalParamDescription{alpha-expansion's options (mrf/alpha_expansion.h)} \cgalParamDefault{20, 1e-6, double, none}
 ///   \cgalParamNEnd
@@ -244,6 +251,11 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{likelihood_source}
 ///     \cgalParamType{`std::shared_ptr<const sml::Likelihood_source>`} \cgalParamDefault{the views' files}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{visibility_cache}
+///     \cgalParamType{`std::shared_ptr<const sml::Visibility_cache>`} \cgalParamDescription{a folder of each
+///     view's face-ID buffer, read when the mesh, camera and visibility options match, else rendered and
+///     written (visibility_cache.h); the same costs and labels} \cgalParamDefault{none: rendered every time}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{hard_confidence, class_palette}
 ///     \cgalParamDescription{reading label and palette PNGs} \cgalParamDefault{0.9, the classes' colours}

@@ -12,6 +12,7 @@
 #include <sml/data_term.h>
 #include <sml/mrf/alpha_expansion.h>
 #include <sml/mrf/potts_solver.h>
+#include <sml/mrf/tiled_solve.h>
 #include <sml/priors/global_normal_prior.h>
 #include <sml/priors/local_normal_prior.h>
 #include <sml/priors/robust_normal_prior.h>
@@ -125,6 +126,19 @@ struct Labeling_options
   /// (potts_solver(Sml_alpha_expansion_tag())). CGAL's
   /// `alpha_expansion_graphcut` is potts_solver(Cgal_alpha_expansion_tag()).
   Potts_solver solver_backend;
+  /// The tiled solve of the coarse and fine MRFs (doc/scale_out.md): tiles of
+  /// `tile_size` cells of the local prior's lattice per side (lattice_tiles.h),
+  /// each solved with a halo, then seam strips. `tile_size` 0 (the default):
+  /// untiled; `automatic`: chosen from the scene alone, untiled up to 2^18
+  /// faces (lattice_tiles.h, automatic_tile_size()), so the labels never depend
+  /// on the number of threads. Untiled by default because, measured at 1M faces
+  /// (doc/scale_out.md), halo 1 gives the untiled labels at three times the
+  /// solve's work and halo 0 changes 0.12% of them.
+  struct Tiling : Tiling_options
+  {
+    static constexpr int automatic = -1;
+    Tiling() { tile_size = 0; }
+  } tiling;
   /// Visibility, likelihood source, palette and progress of the data term.
   Data_term_options data;
   /// The unseen faces: labeled from their neighbours (default) or -1. They take
@@ -168,6 +182,8 @@ struct Labeling_report
   double histogram_seconds = 0;   ///< of which: the lattice histograms
   double fine_seconds = 0;        ///< fine labeling
   Alpha_expansion_result coarse, fine;
+  /// The tiles and the energy after every step of a tiled solve (`tiled` false: untiled).
+  Tiled_solve_report coarse_tiling, fine_tiling;
   Local_prior_stats local;
   /// The up direction used, where it came from and how consistent the cameras were.
   Up_estimate up;

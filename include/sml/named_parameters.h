@@ -66,6 +66,8 @@ namespace sml {
   X(class_palette, Class_palette, data.palette, "class colours of palette PNGs (default: the classes')")          \
   X(likelihood_source, std::shared_ptr<const Likelihood_source>, data.likelihoods,                               \
     "where the views' scores come from (default: their files)")                                                   \
+  X(visibility_cache, std::shared_ptr<const Visibility_cache>, data.visibility_cache,                          \
+    "a folder of the views' visibility, reused when the mesh, cameras and options match (default: none)")         \
   X(data_progress, std::function<void(std::size_t, std::size_t)>, data.progress, "called after each view")       \
   X(stage_done, std::function<void(const char*)>, stage_done, "called after each stage with its name")
 
@@ -77,6 +79,7 @@ SML_LABELING_NAMED_PARAMETERS(SML_NAMED_PARAMETER_TAG)
 enum threads_t { threads };
 enum labeling_options_t { labeling_options };
 enum ground_truth_labels_t { ground_truth_labels };
+enum fixed_labels_t { fixed_labels };
 enum face_posteriors_t { face_posteriors };
 enum face_view_count_map_t { face_view_count_map };
 enum face_visible_area_map_t { face_visible_area_map };
@@ -103,6 +106,8 @@ SML_NAMED_PARAMETER(threads, int, , )
 SML_NAMED_PARAMETER(labeling_options, Labeling_options, , )
 /// Ground-truth face labels (-1 = void) in face-index order, for histograms_from(ground_truth).
 SML_NAMED_PARAMETER(ground_truth_labels, std::vector<int>, , )
+/// Corrections by hand in face-index order: -1 = free, else the class the face keeps (label_views in label_faces.h).
+SML_NAMED_PARAMETER(fixed_labels, std::vector<int>, , )
 /// Where the normalised data-term posteriors go, faces x classes in face-index order.
 using Posteriors_output = std::vector<float>*;
 /// Receives the normalised data-term posteriors.

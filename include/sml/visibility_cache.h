@@ -122,6 +122,9 @@ private:
 
 namespace internal {
 /// MurmurHash3 x64 128 (Austin Appleby's, public domain) of `size` bytes.
+/// Written here because none of sml's dependencies offers a stable 128-bit
+/// digest: std::hash and boost::hash are 64-bit and may change between
+/// versions (a cache key must not), and zstd's XXH64 is not its public API.
 std::array<std::uint64_t, 2> murmur3_128(const void* data, std::size_t size, std::uint64_t seed = 0);
 /// The bytes of an entry, and back: for tests and measurements. decode
 /// returns the outcome (hit, stale or corrupt) and fills `buffer` on a hit.

@@ -4,6 +4,8 @@
 # Defaults written `...` are the library's (sml.default_options()).
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
+import os
+
 import numpy as np
 import numpy.typing as npt
 
@@ -96,6 +98,7 @@ def read_scene(path: str, *, cameras: Optional[str] = None, classes: Optional[st
 
 def label(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLike], classes: Sequence[ClassLike], *,
           likelihoods: Likelihoods = None, ground_truth: Optional[npt.ArrayLike] = None,
+          fixed_labels: Union[None, npt.ArrayLike, str, os.PathLike] = None,
           method: str = ..., prior: str = ..., mu1: Optional[float] = None, mu2: Optional[float] = None,
           mu3: Optional[float] = None, coarse_smoothness: float = ..., data_epsilon: float = ...,
           cell_size: Optional[float] = None, cell_fraction: float = ..., azimuth_bins: int = ...,
@@ -105,13 +108,14 @@ def label(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLik
           robust_multiscale: bool = ..., solver: str = ..., max_sweeps: int = ..., tolerance: float = ...,
           hard_confidence: float = ..., visibility: str = ..., cull_back_faces: bool = ...,
           unseen: str = ..., face_visibility: bool = ..., vertex_labels: bool = False,
+          visibility_cache: Optional[Union[str, os.PathLike]] = None,
           threads: Optional[int] = None, progress: Progress = None) -> Result: ...
 
 def label_scene(scene: Union[str, Scene], *, out: Optional[str] = None, likelihoods: Likelihoods = None,
                 cameras: Optional[str] = None, classes: Optional[str] = None, images: Optional[str] = None,
                 segmentation_model: Optional[str] = None, class_map: Optional[str] = None,
                 max_memory: Union[None, int, str] = None, strict: bool = False, glb: bool = False,
-                overlays: bool = False,
+                overlays: bool = False, fixed_labels: Union[None, npt.ArrayLike, str, os.PathLike] = None,
                 method: str = ..., prior: str = ..., mu1: Optional[float] = None, mu2: Optional[float] = None,
                 mu3: Optional[float] = None, coarse_smoothness: float = ..., data_epsilon: float = ...,
                 cell_size: Optional[float] = None, cell_fraction: float = ..., azimuth_bins: int = ...,
@@ -121,11 +125,13 @@ def label_scene(scene: Union[str, Scene], *, out: Optional[str] = None, likeliho
                 robust_multiscale: bool = ..., solver: str = ..., max_sweeps: int = ..., tolerance: float = ...,
                 hard_confidence: float = ..., visibility: str = ..., cull_back_faces: bool = ...,
                 unseen: str = ..., face_visibility: bool = ..., vertex_labels: bool = False,
+                visibility_cache: Optional[Union[str, os.PathLike]] = None,
                 threads: Optional[int] = None, progress: Progress = None) -> Result: ...
 
 def data_costs(vertices: npt.ArrayLike, faces: npt.ArrayLike, views: Sequence[ViewLike],
                classes: Sequence[ClassLike], *, likelihoods: Likelihoods = None, data_epsilon: float = ...,
                hard_confidence: float = ..., visibility: str = ..., cull_back_faces: bool = ...,
+               visibility_cache: Optional[Union[str, os.PathLike]] = None,
                threads: Optional[int] = None, progress: Progress = None
                ) -> Tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32]]: ...
 

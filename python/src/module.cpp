@@ -7,6 +7,7 @@
 #include "memory_estimate.h"  // --max-memory, as the program estimates it
 #include "command.h"          // the program's log (silent here)
 #include "view_overlays.h"    // --overlays, the program's pictures
+#include "io/input_mesh_order.h"  // Scene.input_vertex / input_faces: labeled.ply's vertices and faces
 
 #include <CLI/CLI.hpp>  // parse_memory_size reports with CLI::ValidationError
 
@@ -17,6 +18,7 @@
 #include <sml/io/obj_export.h>
 #include <sml/internal/run_labeling.h>
 #include <sml/io/crs.h>
+#include <sml/io/fixed_labels.h>
 #include <sml/io/gltf_writer.h>
 #include <sml/io/scene_io.h>
 #include <sml/io/vertex_labels.h>
@@ -84,6 +86,7 @@ struct Result
 struct Py_scene
 {
   std::shared_ptr<Scene> scene;
+  Mesh_read_report repairs;  ///< what reading the mesh repaired (report.json's input_repairs)
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t)
@@ -115,6 +118,31 @@ Result make_result(Scene_labeling&& labeling, const Labeling_options& o, std::si
   else
     r.posteriors = py::array_t<float>(std::vector<py::ssize_t>{0, py::ssize_t(num_classes)});
   return r;
+}
+
+/// The keyword `fixed_labels` (corrections by hand, `sml label --fixed-labels`), taken out of the options:
+/// None, one label per face (-1 = free, else the class the face keeps), or the path of a fixed-labels file.
+py::object take_fixed_labels_keyword(py::kwargs& kwargs) { return kwargs.attr("pop")("fixed_labels", py::none()); }
+
+std::vector<int> fixed_labels_from_python(py::object fixed, const Fixed_labels_mesh& mesh,
+                                          const std::vector<Class_info>& classes)
+{
+  if (fixed.is_none()) return {};
+  if (py::isinstance<py::str>(fixed) || py::hasattr(fixed, "__fspath__"))
+    return read_fixed_labels(fixed.cast<std::filesystem::path>(), mesh, classes);
+  const auto a = py::array_t<long long, py::array::c_style | py::array::forcecast>::ensure(fixed);
+  if (!a || a.ndim() != 1 || std::size_t(a.shape(0)) != mesh.num_faces)
+    throw Input_error("fixed_labels", "expected one label per face, shape (" + std::to_string(mesh.num_faces) +
+                                        ",), or the path of a fixed-labels file");
+  std::vector<int> out(mesh.num_faces);
+  for (std::size_t i = 0; i < mesh.num_faces; ++i) {
+    const long long v = a.data()[i];
+    if (v < -1 || v >= (long long)classes.size())
+      throw Input_error("fixed_labels", "face " + std::to_string(i) + ": label " + std::to_string(v) +
+                                          ", expected -1 (free) or a class index < " + std::to_string(classes.size()));
+    out[i] = int(v);
+  }
+  return out;
 }
 
 std::vector<int> ground_truth_from_python(py::object gt, std::size_t num_faces, int num_classes)
@@ -202,6 +230,7 @@ void write_label_outputs(const std::filesystem::path& out, const Scene& scene, c
   j["parameters"] = report["parameters"];
   j["result"] = report["result"];
   j["seconds"] = report["seconds"];
+  if (report.contains("input_repairs")) j["input_repairs"] = report["input_repairs"];  // report.json's, as the program's
   j["outputs"] = {{"labeled_ply", (out / "labeled.ply").string()},
                   {"labeled_obj", (out / "labeled.obj").string()},
                   {"labeled_mtl", (out / "labeled.mtl").string()},
@@ -256,7 +285,9 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
                     py::object likelihoods, py::object ground_truth, py::kwargs kwargs)
 {
   const bool want_vertex_labels = take_vertex_labels_keyword(kwargs);
+  const py::object fixed_obj = take_fixed_labels_keyword(kwargs);
   Array_inputs in = array_inputs(vertices, faces, views_obj, classes_obj, likelihoods, kwargs);
+  const std::vector<int> fixed = fixed_labels_from_python(fixed_obj, {in.mesh.num_faces(), 0, "faces"}, in.classes);
   const std::vector<int> gt =
     ground_truth_from_python(ground_truth, in.mesh.num_faces(), int(in.classes.size()));
   if (in.o.histograms_from == Histogram_source::ground_truth && gt.empty())
@@ -264,6 +295,7 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
   Scene_labeling labeling;
   internal::Labeling_input input = pipeline_input(in);
   input.ground_truth = &gt;
+  input.fixed_labels = &fixed;
   std::vector<int> vertex_labels;  // in the order of `vertices`
   run_without_gil(
     [&] {
@@ -272,6 +304,7 @@ Result label_arrays(py::object vertices, py::object faces, py::object views_obj,
     },
     in.threads, *in.cancel);
   Result r = make_result(std::move(labeling), in.o, in.classes.size());
+  r.report["result"]["fixed_faces"] = count_fixed_faces(fixed);
   if (want_vertex_labels) r.vertex_labels = to_numpy(std::move(vertex_labels), {py::ssize_t(in.mesh.triangles.points.size())});
   return r;
 }
@@ -295,7 +328,7 @@ Py_scene read_scene_py(const std::filesystem::path& path, py::object cameras, py
   Py_scene s;
   {
     py::gil_scoped_release release;
-    s.scene = std::make_shared<Scene>(read_scene(path, r));
+    s.scene = std::make_shared<Scene>(read_scene(path, r, &s.repairs));
   }
   return s;
 }
@@ -306,6 +339,7 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
 {
   const auto start = std::chrono::steady_clock::now();
   const bool want_vertex_labels = take_vertex_labels_keyword(kwargs);
+  const py::object fixed_obj = take_fixed_labels_keyword(kwargs);
   // From the photos (`sml label --images`): a network makes each view's scores when the data term asks.
   if (!images.is_none() && !likelihoods.is_none())
     throw Input_error("images", "give either images= (scores from the photos) or likelihoods=, not both");
@@ -315,22 +349,27 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
   const bool from_photos = !images.is_none();
   std::shared_ptr<const Scene> scene;
   std::filesystem::path used_classes_file;
+  Mesh_read_report repairs;
   if (py::isinstance<Py_scene>(scene_or_path)) {
     scene = scene_or_path.cast<Py_scene&>().scene;
+    repairs = scene_or_path.cast<Py_scene&>().repairs;
     used_classes_file = scene->root / "classes.txt";
   } else {
     const Scene_read_options r = read_options_of(cameras, classes_file, likelihoods.is_none() && !from_photos, true, strict);
     const auto path = scene_or_path.cast<std::filesystem::path>();
     used_classes_file = r.classes_file.empty() ? path / "classes.txt" : r.classes_file;
     py::gil_scoped_release release;
-    scene = std::make_shared<const Scene>(read_scene(path, r));
+    scene = std::make_shared<const Scene>(read_scene(path, r, &repairs));
   }
+  const nlohmann::json input_repairs = cli::mesh_repairs_json(repairs, scene->mesh.number_of_vertices());
   const double load_seconds = seconds_since(start);
   std::vector<Class_info> classes = scene->classes;
   auto cancel = std::make_shared<Cancel_flag>();
   Labeling_options o;
   int threads = 0;
   apply_labeling_keywords(o, kwargs, threads, &classes, cancel);
+  const std::vector<int> fixed =
+    fixed_labels_from_python(fixed_obj, {scene->mesh.number_of_faces(), 0, scene->mesh_path.string()}, classes);
   {
     // `sml label --max-memory`: refuse early a job whose estimated peak exceeds the bound (default 80% of RAM).
     std::uint64_t limit = cli::default_memory_limit();
@@ -379,13 +418,15 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
   std::vector<int> vertex_labels;  // the scene file's vertices, as labeled.ply's
   run_without_gil(
     [&] {
-      labeling = label_views(scene->mesh, scene->views, classes, o, scene->gt_faces);
+      labeling = label_views(scene->mesh, scene->views, classes, o, scene->gt_faces, fixed);
       if (want_vertex_labels) vertex_labels = input_vertex_labels(scene->mesh, labeling.labels);
       if (out_dir) {
         const auto t = std::chrono::steady_clock::now();
         nlohmann::json partial;
         partial["parameters"] = cli::labeling_options_json(o, labeling.report);
         partial["result"] = cli::labeling_report_json(labeling.report, o);
+        partial["result"]["fixed_faces"] = count_fixed_faces(fixed);
+        partial["input_repairs"] = input_repairs;
         const Labeling_report& r = labeling.report;
         partial["seconds"] = {{"load", load_seconds},        {"data_term", r.data_seconds},
                               {"graph", r.graph_seconds},    {"coarse", r.coarse_seconds},
@@ -403,6 +444,8 @@ Result label_scene_py(py::object scene_or_path, py::object out, py::object likel
     },
     threads, *cancel);
   Result r = make_result(std::move(labeling), o, classes.size());
+  r.report["result"]["fixed_faces"] = count_fixed_faces(fixed);
+  r.report["input_repairs"] = json_to_python(input_repairs.dump());  // report.json's
   if (want_vertex_labels) {
     const py::ssize_t V = py::ssize_t(vertex_labels.size());
     r.vertex_labels = to_numpy(std::move(vertex_labels), {V});
@@ -633,7 +676,35 @@ PYBIND11_MODULE(_sml, m)
         v.insert(v.end(), {p.x(), p.y(), p.z()});
       }
       return to_numpy(std::move(v), {py::ssize_t(mesh.number_of_vertices()), 3});
-    }, "(V, 3) float64, recentred (add origin for the file's coordinates)")
+    }, "(V, 3) float64, recentred (add origin for the file's coordinates): the vertices of the mesh as labeled, "
+       "which are the file's unless reading repaired it (input_repairs['repaired']): then input_vertex maps them "
+       "to the file's")
+    .def_property_readonly("input_repairs", [](const Py_scene& s) {
+      return json_to_python(cli::mesh_repairs_json(s.repairs, s.scene->mesh.number_of_vertices()).dump());
+    }, "what reading the mesh repaired: report.json's input_repairs (dict)")
+    .def_property_readonly("input_vertex", [](const Py_scene& s) {
+      // The file vertex each vertex is or copies: labeled.ply's vertex order (internal::Input_mesh_order).
+      const internal::Input_mesh_order order(s.scene->mesh);
+      std::vector<std::int64_t> map(s.scene->mesh.number_of_vertices(), -1);
+      for (std::size_t i = 0; i < order.num_vertices(); ++i) map[order.vertex(i).idx()] = std::int64_t(i);
+      const auto [source, has_source] =
+        s.scene->mesh.property_map<vertex_descriptor, std::uint32_t>(internal::input_vertex_map_name);
+      for (vertex_descriptor v : s.scene->mesh.vertices())
+        if (map[v.idx()] < 0 && has_source) map[v.idx()] = map[source[v]];
+      return to_numpy(std::move(map), {py::ssize_t(s.scene->mesh.number_of_vertices())});
+    }, "(V,) int64: the index in the mesh file of each vertex of vertices (arange(V) when nothing was repaired); "
+       "the file's vertices are file = empty((input_repairs['file_vertices'], 3)); file[input_vertex] = vertices")
+    .def_property_readonly("input_faces", [](const Py_scene& s) {
+      const internal::Input_mesh_order order(s.scene->mesh);
+      std::vector<std::int32_t> f;
+      f.reserve(3 * s.scene->mesh.number_of_faces());
+      for (face_descriptor x : s.scene->mesh.faces()) {
+        const auto t = order.face(x);
+        f.insert(f.end(), {std::int32_t(t[0]), std::int32_t(t[1]), std::int32_t(t[2])});
+      }
+      return to_numpy(std::move(f), {py::ssize_t(s.scene->mesh.number_of_faces()), 3});
+    }, "(F, 3) int32: the faces as the file has them (indices of the file's vertices, the file's vertex order), "
+       "as labeled.ply writes them; equal to faces when nothing was repaired")
     .def_property_readonly("faces", [](const Py_scene& s) {
       const Mesh& mesh = s.scene->mesh;
       std::vector<std::int32_t> f;  // a Surface_mesh's indices are 32-bit
@@ -698,7 +769,10 @@ PYBIND11_MODULE(_sml, m)
         "float16 / uint8 arrays or (H, W) uint8 labels, one per view (None: the view has none), shared without a "
         "copy; or a callable f(view_index) -> array called once per view from worker threads; or None: the views' "
         "likelihood files. options: the keywords of sml.default_options() (those of `sml label`). Runs with the "
-        "GIL released; Ctrl-C interrupts it.");
+        "GIL released; Ctrl-C interrupts it.\n"
+        "fixed_labels: corrections by hand (`sml label --fixed-labels`), one label per face (-1: free, else the "
+        "class the face keeps; the MRF propagates it) or the path of a fixed-labels file (doc/scene_format.md); "
+        "report['result']['fixed_faces'] counts them. Also a keyword of label_scene.");
 
   m.def("label_scene", &label_scene_py, py::arg("scene"), py::kw_only(), py::arg("out") = py::none(),
         py::arg("likelihoods") = py::none(), py::arg("cameras") = py::none(), py::arg("classes") = py::none(),

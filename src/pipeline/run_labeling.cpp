@@ -6,6 +6,7 @@
 #include <sml/label_faces.h>
 #include <sml/likelihood_source.h>
 #include <sml/mrf/mesh_potts_graph.h>
+#include <sml/internal/tiled_labeling.h>
 #include <sml/priors/prior_common.h>
 #include <sml/priors/prior_registry.h>
 
@@ -53,11 +54,91 @@ Potts_problem make_problem(const Face_geometry& g, const std::vector<double>& di
   return p;
 }
 
+/// The faces that Labeling_input::fixed_labels fixes, in increasing order, with their classes.
+struct Fixed_faces
+{
+  std::vector<std::uint32_t> faces;
+  std::vector<int> classes;
+  bool empty() const { return faces.empty(); }
+};
+
+/// The fixed faces of `in`, checked against the mesh's faces and the classes.
+Fixed_faces fixed_faces(const Labeling_input& in, std::size_t F, int C)
+{
+  Fixed_faces fixed;
+  if (!in.fixed_labels || in.fixed_labels->empty()) return fixed;
+  const std::vector<int>& l = *in.fixed_labels;
+  if (l.size() != F)
+    throw std::invalid_argument("labeling: " + std::to_string(l.size()) + " fixed labels for " + std::to_string(F) +
+                                " faces");
+  for (std::size_t f = 0; f < F; ++f) {
+    if (l[f] < -1 || l[f] >= C)
+      throw std::invalid_argument("labeling: fixed label " + std::to_string(l[f]) + " of face " + std::to_string(f) +
+                                  " is not -1 (free) or a class index < " + std::to_string(C));
+    if (l[f] >= 0) {
+      fixed.faces.push_back(std::uint32_t(f));
+      fixed.classes.push_back(l[f]);
+    }
+  }
+  return fixed;
+}
+
+/// The data costs the coarse solve and the prior see: a fixed face's row says
+/// its class for certain, cost 0 for it and the table's largest cost (at least
+/// 1) for the others, so that the prior's statistics count it as a face of its
+/// class with the strongest evidence there is.
+void certain_rows(std::vector<float>& costs, const Fixed_faces& fixed, int C)
+{
+  float largest = 1.f;
+  for (const float c : costs)
+    if (std::isfinite(c)) largest = std::max(largest, c);
+  for (std::size_t i = 0; i < fixed.faces.size(); ++i) {
+    float* row = costs.data() + std::size_t(fixed.faces[i]) * std::size_t(C);
+    for (int l = 0; l < C; ++l) row[l] = l == fixed.classes[i] ? 0.f : largest;
+  }
+}
+
+/// Hard unaries for the fixed faces of `p`: 0 for the fixed class and
+/// 1 + 2 W_f for the others, W_f the summed weights of f's edges. Moving f off
+/// its class saves at most W_f in the pairwise terms and costs 1 + 2 W_f, so any
+/// expansion move that moves f is beaten by the same move without f: an exact
+/// move (sml's alpha-expansion, CGAL's) never takes it, and the margin
+/// W_f + 1 >= 1 keeps it so through the rounding of float capacities. The cost
+/// is of the size of the edge weights, not a "big M": the problem's numeric
+/// range is the one it had.
+void make_hard(Potts_problem& p, const Fixed_faces& fixed)
+{
+  if (fixed.empty()) return;
+  std::vector<double> incident(p.num_nodes, 0.0);
+  for (std::size_t e = 0; e < p.edges.size(); ++e)
+    if (p.edges[e][0] != p.edges[e][1]) {  // self-loops cost nothing
+      incident[p.edges[e][0]] += p.weights[e];
+      incident[p.edges[e][1]] += p.weights[e];
+    }
+  const std::size_t C = std::size_t(p.num_labels);
+  for (std::size_t i = 0; i < fixed.faces.size(); ++i) {
+    const std::size_t f = fixed.faces[i];
+    for (std::size_t l = 0; l < C; ++l)
+      p.unary[f * C + l] = int(l) == fixed.classes[i] ? 0.0 : 1.0 + 2.0 * incident[f];
+  }
+}
+
+/// The pipeline's guarantee: every fixed face has its class after a solve.
+void check_kept(const std::vector<int>& labels, const Fixed_faces& fixed, const char* what, const Potts_solver& solver)
+{
+  for (std::size_t i = 0; i < fixed.faces.size(); ++i)
+    if (labels[fixed.faces[i]] != fixed.classes[i])
+      throw std::logic_error(std::string("labeling: the ") + what + " (solver '" + solver.name + "') moved fixed face " +
+                             std::to_string(fixed.faces[i]) + " from class " + std::to_string(fixed.classes[i]) +
+                             " to " + std::to_string(labels[fixed.faces[i]]) +
+                             "; a solver must not raise the energy of a hard unary");
+}
+
 /// Stages 3 to 5: the coarse solve (when the prior needs it), the prior's cost
 /// table, the fine solve; then the terms of the final energy.
 std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& data_costs, const Labeling_input& in,
-                            const std::vector<int>& ground_truth, const Labeling_options& options,
-                            Labeling_report& report)
+                            const Fixed_faces& fixed, const std::vector<int>& ground_truth,
+                            const Labeling_options& options, Labeling_report& report)
 {
   const std::vector<Class_info>& classes = *in.classes;
   const int C = static_cast<int>(classes.size());
@@ -80,6 +161,8 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
 
   // The discontinuity factor of every edge, shared by the coarse and fine problems.
   const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
+  // The tiles of both solves (doc/scale_out.md); none: untiled.
+  const std::optional<Tile_plan> tiles = labeling_tile_plan(g, options, report);
 
   // Coarse labeling: E_data + coarse_smoothness * E_smooth (the paper's E_simpl).
   auto t0 = Clock::now();
@@ -91,9 +174,15 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
     for (const int l : *in.coarse_labels)
       if (l < 0 || l >= C) throw std::invalid_argument("labeling: a coarse label is not a class index");
     coarse = *in.coarse_labels;
+    for (std::size_t i = 0; i < fixed.faces.size(); ++i)
+      if (coarse[fixed.faces[i]] != fixed.classes[i])
+        throw std::invalid_argument("labeling: the coarse label of fixed face " + std::to_string(fixed.faces[i]) +
+                                    " is not its fixed class " + std::to_string(fixed.classes[i]));
   } else if (prior_entry.needs_coarse && prior_entry.needs_coarse(options)) {
-    const Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
-    report.coarse = solver.solve(p, coarse, options.solver, Solve_stage::coarse);
+    Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
+    make_hard(p, fixed);
+    report.coarse = solve_labeling_mrf(p, coarse, Solve_stage::coarse, solver, options, tiles, report.coarse_tiling);
+    check_kept(coarse, fixed, "coarse solve", solver);
   }
   report.coarse_seconds = seconds_since(t0);
   stage_done(options, "coarse solve");
@@ -102,7 +191,7 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   t0 = Clock::now();
   std::vector<float> prior;
   if (prior_entry.costs) {
-    report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
+    if (!tiles) report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
     const Prior_input input{g, coarse, data_costs, classes, ground_truth, options, &report.frame};
     prior = prior_entry.costs(input, report);
     if (!prior.empty() && prior.size() != F * std::size_t(C))
@@ -119,15 +208,23 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   std::vector<float> unary = data_costs;
   if (!prior.empty())
     for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
-  const Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
+  Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
+  make_hard(fine, fixed);  // the whole unary of a fixed face, prior included
   std::vector<int> labels = coarse;  // warm start from the coarse labeling when there is one
-  report.fine = solver.solve(fine, labels, options.solver, Solve_stage::fine);
+  report.fine = solve_labeling_mrf(fine, labels, Solve_stage::fine, solver, options, tiles, report.fine_tiling);
+  check_kept(labels, fixed, "fine solve", solver);
   report.fine_seconds = seconds_since(t0);
   stage_done(options, "fine solve");
 
-  // The terms of the final energy, unweighted.
+  // The terms of the final energy, unweighted; a fixed face adds nothing to
+  // the data and prior terms (its unary is 0), so that the total is still
+  // data + mu1 prior + mu2 disc + mu3 smooth.
   report.data_energy = report.prior_energy = report.disc_energy = report.smooth_energy = 0.0;
-  for (std::size_t f = 0; f < F; ++f) {
+  for (std::size_t f = 0, next_fixed = 0; f < F; ++f) {
+    if (next_fixed < fixed.faces.size() && fixed.faces[next_fixed] == f) {
+      ++next_fixed;
+      continue;
+    }
     report.data_energy += data_costs[f * C + labels[f]];
     if (!prior.empty()) report.prior_energy += prior[f * C + labels[f]];
   }
@@ -228,9 +325,22 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   report.faces = geometry.normals.size();
   report.edges = geometry.adjacency.size();
 
+  const int C = static_cast<int>(in.classes->size());
+  const Fixed_faces fixed = fixed_faces(in, geometry.normals.size(), C);
+  for (const std::uint32_t f : fixed.faces)  // the user said its class: not void
+    if (f < void_seen_area.size()) void_seen_area[f] = std::max(void_seen_area[f], 1.f);
   if (options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve) {
     if (!evidence) throw std::invalid_argument("labeling: the argmax method needs views, not data costs");
+    // A fixed face is a seen face whose evidence is all for its class: it keeps
+    // it, and unseen faces take their labels from it as from any seen face.
+    for (std::size_t i = 0; i < fixed.faces.size(); ++i) {
+      double* m = evidence->mass.data() + std::size_t(fixed.faces[i]) * std::size_t(C);
+      std::fill(m, m + C, 0.0);
+      m[fixed.classes[i]] = 1.0;
+      evidence->seen_area[fixed.faces[i]] = std::max(evidence->seen_area[fixed.faces[i]], 1.f);
+    }
     out.labels = argmax_labels(*evidence, geometry.adjacency);
+    check_kept(out.labels, fixed, "argmax labeling", solver_or_default(options.solver_backend));
     void_unseen_faces(out.labels, void_seen_area);
     return out;
   }
@@ -238,8 +348,12 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     evidence.reset();  // the evidence is F x C doubles: not kept through the solves
     own_costs = data_costs_from_posteriors(out.posteriors, options.data_epsilon);
   }
-  const std::vector<float>& costs = in.data_costs ? *in.data_costs : own_costs;
-  out.labels = mrf_stages(geometry, costs, in, ground_truth, options, report);
+  if (!fixed.empty()) {
+    if (in.data_costs) own_costs = *in.data_costs;  // the caller's table stays as given
+    if (own_costs.size() == geometry.normals.size() * std::size_t(C)) certain_rows(own_costs, fixed, C);
+  }
+  const std::vector<float>& costs = in.data_costs && fixed.empty() ? *in.data_costs : own_costs;
+  out.labels = mrf_stages(geometry, costs, in, fixed, ground_truth, options, report);
   void_unseen_faces(out.labels, void_seen_area);  // after the solve: see Labeling_options::unseen
   return out;
 }

@@ -188,8 +188,9 @@ TEST_F(Tiled_labeling, AutomaticSizeLeavesSmallScenesUntiled)
 {
   const Tiled_scene& s = scenes->front();
   sml::Labeling_report r;
-  sml::Labeling_options o;  // the default: automatic
-  EXPECT_EQ(o.tiling.tile_size, sml::Labeling_options::Tiling::automatic);
+  sml::Labeling_options o;  // the default: untiled (doc/scale_out.md)
+  EXPECT_EQ(o.tiling.tile_size, 0);
+  o.tiling.tile_size = sml::Labeling_options::Tiling::automatic;
   label(s, o, r);
   EXPECT_FALSE(r.fine_tiling.tiled);
   // The rule itself: a few tiles of at most the target size on average.
