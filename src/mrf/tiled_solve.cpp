@@ -402,6 +402,19 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
   Node_scratch scratch(problem.num_nodes);
   const int num_steps_hint = 2;  // for the progress callback: tiles, then the seams
 
+  // Keeps the step's labels `next` unless they raise the whole energy, and records the step.
+  const auto finish_step = [&](Tiled_solve_step& step, std::vector<int>& next, Clock::time_point t0) {
+    const double e = potts_energy(problem, next);
+    step.accepted = e <= energy;
+    if (step.accepted) {
+      labels.swap(next);
+      energy = e;
+    }
+    step.energy = energy;
+    step.seconds = seconds_since(t0);
+    rep.steps.push_back(step);
+  };
+
   // Step 1: the tiles, in parallel, the largest first (the order does not change the result).
   {
     const auto t0 = Clock::now();
@@ -434,15 +447,7 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
       rep.largest_tile = std::max(rep.largest_tile, plan.tile_core_size(t));
       rep.largest_region = std::max(rep.largest_region, region_sizes[t]);
     }
-    const double e = potts_energy(problem, next);
-    step.accepted = e <= energy;
-    if (step.accepted) {
-      labels.swap(next);
-      energy = e;
-    }
-    step.energy = energy;
-    step.seconds = seconds_since(t0);
-    rep.steps.push_back(step);
+    finish_step(step, next, t0);
     if (options.sweep_done) options.sweep_done(1, num_steps_hint, energy);
   }
 
@@ -472,15 +477,7 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
         add_result(results[k]);
         step.nodes += regions[batch[k]].nodes.size();
       }
-      const double e = potts_energy(problem, next);
-      step.accepted = e <= energy;
-      if (step.accepted) {
-        labels.swap(next);
-        energy = e;
-      }
-      step.energy = energy;
-      step.seconds = seconds_since(t0);
-      rep.steps.push_back(step);
+      finish_step(step, next, t0);
     }
   };
 
