@@ -143,7 +143,10 @@ TEST_F(Visibility_cache_program, CachedRunsWriteTheUncachedOutputsByteForByte)
   c = cache_report(m_dir / "second");
   EXPECT_EQ(c["views_from_cache"], 3);
   EXPECT_EQ(c["views_rendered"], 0);
-  for (const auto& v : report_of(m_dir / "second")["result"]["views"]) EXPECT_EQ(v["visibility_cache"], "hit");
+  // Keep the report alive: a range-for over a member of a temporary dangles (C++20 extends only the temporary's
+  // own lifetime, not that of the object it was taken from).
+  const nlohmann::json second_report = report_of(m_dir / "second");
+  for (const auto& v : second_report["result"]["views"]) EXPECT_EQ(v["visibility_cache"], "hit");
   EXPECT_NE(second.output.find("3 of 3 views read, 0 rendered"), std::string::npos) << second.output;
   expect_same_outputs(m_dir / "uncached", m_dir / "second");
 
