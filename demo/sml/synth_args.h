@@ -19,9 +19,9 @@ namespace sml::cli {
 struct Synth_args
 {
   std::filesystem::path out;
-  std::string preset = "street", dtype = "uint8";
+  std::string preset = "street", dtype = "uint8", level;
   std::uint64_t seed = 1;
-  double difficulty = 1.0;
+  double difficulty = 1.0, confusion = 1.0;
   std::size_t faces = 200000;
   int views = 10, width = 1600, height = 1200;
 
@@ -32,6 +32,9 @@ struct Synth_args
     synth::parse_likelihood_dtype(dtype, o.dtype);
     o.seed = seed;
     o.difficulty = difficulty;
+    o.confusion = confusion;
+    synth::Difficulty_level l;
+    if (!level.empty() && synth::parse_difficulty_level(level, l)) o.confusion = synth::level_confusion(o.preset, l);
     o.faces = faces;
     o.views = views;
     o.width = width;
@@ -47,6 +50,15 @@ inline void add_synth_options(CLI::App& cmd, Synth_args& a)
   cmd.add_option("--seed", a.seed, "Random seed (same seed, same scene)")->capture_default_str();
   cmd.add_option("--difficulty", a.difficulty, "Noise of the simulated classifier (1 = default)")
     ->check(finite_number(0.0, 10.0))->capture_default_str();
+  CLI::Option* confusion =
+    cmd.add_option("--confusion", a.confusion,
+                   "Scales only the clustered, view-shared errors of the simulated classifier (3D confusion field, "
+                   "class-specific confusions, per-view blobs); 1 = the preset")
+      ->check(finite_number(0.0, 10.0))->capture_default_str();
+  cmd.add_option("--level", a.level,
+                 "base | hard | harder: the preset's calibrated --confusion, argmax pixel accuracy about 0.055 "
+                 "(hard) or 0.15 (harder) below the preset's (street 0.61 -> 0.55, 0.46); base = the preset")
+    ->check(CLI::IsMember({"base", "hard", "harder"}))->excludes(confusion);
   cmd.add_option("--faces", a.faces, "Approximate number of faces")->check(CLI::Range(std::size_t(100), std::size_t(5000000)))->capture_default_str();
   cmd.add_option("--views", a.views, "Number of views")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_option("--width", a.width, "Image width")->check(CLI::Range(16, 20000))->capture_default_str();
@@ -64,6 +76,7 @@ inline nlohmann::json synth_summary_json(const synth::Synth_options& o, const sy
            {{"preset", synth::preset_name(o.preset)},
             {"seed", o.seed},
             {"difficulty", o.difficulty},
+            {"confusion", o.confusion},
             {"faces", o.faces},
             {"views", o.views},
             {"width", o.width},
@@ -76,6 +89,8 @@ inline nlohmann::json synth_summary_json(const synth::Synth_options& o, const sy
           {"faces_seen", s.faces_seen},
           {"argmax_face_accuracy", s.argmax_face_accuracy},
           {"argmax_class_recall", s.argmax_class_recall},
+          {"labelled_pixels", s.labelled_pixels},
+          {"argmax_pixel_accuracy", s.argmax_pixel_accuracy},
           {"seconds", seconds}};
 }
 

@@ -86,6 +86,8 @@ std::vector<float> compute_face_logits(const Mesh& mesh, const std::vector<int>&
   const std::size_t nf = tris.num_faces();
   std::vector<float> logits(nf * C, 0.0f);
   const double d = options.difficulty;
+  // The clustered, view-shared terms: d x confusion (exactly d when confusion is 1).
+  const double dc = d * options.confusion;
   const bool failure = options.preset == Preset::failure;
   std::array<std::uint64_t, C> field_keys;
   for (int c = 0; c < C; ++c) field_keys[c] = hash_key(stream_key(options, stream_field), std::uint64_t(c));
@@ -109,26 +111,26 @@ std::vector<float> compute_face_logits(const Mesh& mesh, const std::vector<int>&
 
       // (d) the same surface is wrong the same way from every view.
       for (int c = 0; c < C; ++c)
-        l[c] += d * model.field_sigma * smooth_field_3d(field_keys[c], x, 1.0 / model.field_wavelength);
+        l[c] += dc * model.field_sigma * smooth_field_3d(field_keys[c], x, 1.0 / model.field_wavelength);
       float z[4];
       unit_noise4(hash_key(facet_key, f), z);
       for (int c = 0; c < C; ++c) l[c] += d * model.facet_sigma * z[c];
 
       // (c) class-specific confusions.
       if (label == other && std::abs(n.z()) < 0.5)
-        l[wall] += d * model.other_vertical_as_wall * mask(other_vertical_key, x, model.mask_wavelength);
+        l[wall] += dc * model.other_vertical_as_wall * mask(other_vertical_key, x, model.mask_wavelength);
       if (label == other && n.z() > 0.7)
-        l[ground] += d * model.roof_as_ground * mask(roof_key, x, model.mask_wavelength);
+        l[ground] += dc * model.roof_as_ground * mask(roof_key, x, model.mask_wavelength);
       if (label == ground) {
         double shade = 0.0;
         for (const Shade_disc& s : shades) {
           const double dist = (Eigen::Vector2d(x.x(), x.y()) - s.center).norm();
           shade = std::max(shade, 1.0 - smoothstep(0.8 * s.radius, 1.3 * s.radius, dist));
         }
-        l[vegetation] += d * model.shaded_ground_as_vegetation * shade;
+        l[vegetation] += dc * model.shaded_ground_as_vegetation * shade;
       }
       if (label == wall && x.z() < 1.5)
-        l[other] += d * model.wall_base_as_other * (1.0 - smoothstep(1.0, 1.5, x.z())) *
+        l[other] += dc * model.wall_base_as_other * (1.0 - smoothstep(1.0, 1.5, x.z())) *
                     mask(wall_base_key, x, model.mask_wavelength);
 
       if (failure) {
@@ -156,7 +158,7 @@ Likelihood_image draw_view_likelihoods(const Face_id_buffer& visibility, const s
   const double spacing = std::max(2.0, model.blob_wavelength * w);
   const Image_lattice blobs0(hash_key(view_blob_key, 0), w, h, spacing);
   const Image_lattice blobs1(hash_key(view_blob_key, 1), w, h, std::max(2.0, spacing / 2.3));
-  const float blob0 = d * float(model.blob_sigma), blob1 = 0.5f * blob0;
+  const float blob0 = float(options.difficulty * options.confusion) * float(model.blob_sigma), blob1 = 0.5f * blob0;
   const float pixel_sigma = d * float(model.pixel_sigma);
   const float inv_t = float(1.0 / model.temperature);
 

@@ -19,7 +19,9 @@ namespace synth {
 namespace internal {
 
 /// Every amplitude of the model, in logit units at difficulty 1 (the noise
-/// terms are multiplied by the difficulty; the evidence is not).
+/// terms are multiplied by the difficulty; the evidence is not). The
+/// clustered terms (b), (c) and the 3D field of (d) are also multiplied by
+/// Synth_options::confusion.
 struct Classifier_model
 {
   double evidence = 2.5;             ///< added to the logit of the true class

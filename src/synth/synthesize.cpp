@@ -93,6 +93,8 @@ void check_options(const Synth_options& o)
   if (o.width < 16 || o.height < 16) throw std::invalid_argument("synthesize: images must be at least 16x16");
   if (!(o.difficulty >= 0.0) || !std::isfinite(o.difficulty))
     throw std::invalid_argument("synthesize: difficulty must be a finite number >= 0");
+  if (!(o.confusion >= 0.0) || !std::isfinite(o.confusion))
+    throw std::invalid_argument("synthesize: confusion must be a finite number >= 0");
 }
 
 Synthetic_scene make_scene(const Synth_options& options, std::vector<std::pair<std::string, double>>* seconds)
@@ -135,6 +137,49 @@ const char* preset_name(Preset preset)
   case Preset::failure: return "failure";
   }
   return "unknown";
+}
+
+bool parse_difficulty_level(const std::string& name, Difficulty_level& level)
+{
+  for (Difficulty_level l : {Difficulty_level::base, Difficulty_level::hard, Difficulty_level::harder})
+    if (name == difficulty_level_name(l)) {
+      level = l;
+      return true;
+    }
+  return false;
+}
+
+const char* difficulty_level_name(Difficulty_level level)
+{
+  switch (level) {
+  case Difficulty_level::base: return "base";
+  case Difficulty_level::hard: return "hard";
+  case Difficulty_level::harder: return "harder";
+  }
+  return "unknown";
+}
+
+double level_confusion(Preset preset, Difficulty_level level)
+{
+  // Calibrated by measurement (doc/synthesizer.md, "Harder scenes";
+  // doc/experiments/calibrate_levels.py): the factor that lowers the argmax pixel accuracy of
+  // seed 1 (200,000 faces, 10 views of 800 x 600) by 0.055 (hard: street 0.606 -> 0.55) and by
+  // 0.15 (harder: street -> 0.455) from the preset's own. failure, street's geometry with a
+  // broken ground class, takes street's factors (its base is 0.42; -0.15 is out of reach).
+  struct Row { double hard, harder; };
+  Row row{1.0, 1.0};
+  switch (preset) {
+  case Preset::street: row = {1.743, 3.365}; break;
+  case Preset::fountain: row = {1.517, 2.511}; break;
+  case Preset::courtyard: row = {1.747, 3.382}; break;
+  case Preset::failure: row = {1.743, 3.365}; break;
+  }
+  switch (level) {
+  case Difficulty_level::base: return 1.0;
+  case Difficulty_level::hard: return row.hard;
+  case Difficulty_level::harder: return row.harder;
+  }
+  return 1.0;
 }
 
 bool parse_likelihood_dtype(const std::string& name, Likelihood_dtype& dtype)
@@ -259,6 +304,7 @@ Synth_summary synthesize_scene(const Synth_options& options, const std::filesyst
   // order-independent integers, so the thread count changes nothing.
   Argmax_face_accumulator argmax(scene.mesh.number_of_faces());
   std::atomic<long long> render_us{0}, write_us{0};
+  std::atomic<std::size_t> labelled_pixels{0}, right_pixels{0};
   tbb::parallel_for(std::size_t(0), scene.views.size(), [&](std::size_t i) {
     Stopwatch view_clock;
     const Synthetic_view sv = synthesize_view(scene, context, i, options);
@@ -278,6 +324,20 @@ Synth_summary synthesize_scene(const Synth_options& options, const std::filesyst
     }
     write_us += (long long)(view_clock.lap() * 1e6);
     argmax.add(sv);
+    // The pixel accuracy of the likelihood argmax (first class of largest score) against gt/.
+    std::size_t labelled = 0, right = 0;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x) {
+        const std::uint8_t g = sv.gt[std::size_t(y) * w + x];
+        if (g == 255) continue;
+        int best = 0;
+        for (int c = 1; c < C; ++c)
+          if (sv.likelihood.score(x, y, c) > sv.likelihood.score(x, y, best)) best = c;
+        ++labelled;
+        if (best == int(g)) ++right;
+      }
+    labelled_pixels += labelled;
+    right_pixels += right;
   });
   summary.seconds.emplace_back("views", clock.lap());
   summary.seconds.emplace_back("views: render + likelihoods (thread-seconds)", double(render_us.load()) * 1e-6);
@@ -304,6 +364,9 @@ Synth_summary synthesize_scene(const Synth_options& options, const std::filesyst
     if (seen_per_class[c] > 0) summary.argmax_class_recall[c] = double(right_per_class[c]) / seen_per_class[c];
   }
   summary.argmax_face_accuracy = summary.faces_seen > 0 ? double(right) / summary.faces_seen : 0.0;
+  summary.labelled_pixels = labelled_pixels.load();
+  summary.argmax_pixel_accuracy =
+    summary.labelled_pixels > 0 ? double(right_pixels.load()) / double(summary.labelled_pixels) : 0.0;
   summary.seconds.emplace_back("argmax summary", clock.lap());
   summary.seconds.emplace_back("total", total.lap());
   return summary;

@@ -38,6 +38,24 @@ enum class Likelihood_dtype { uint8, float16, float32 };
 bool parse_likelihood_dtype(const std::string& name, Likelihood_dtype& dtype);
 const char* likelihood_dtype_name(Likelihood_dtype dtype);
 
+/// Named difficulties of the classifier model beside the presets' own
+/// (doc/synthesizer.md, "Harder scenes"): `base` is the preset as it is;
+/// `hard` and `harder` raise only the clustered, view-shared errors (see
+/// Synth_options::confusion) by a factor calibrated per preset so that the
+/// argmax pixel accuracy against the ground truth falls by about 0.055 and
+/// 0.15 from the preset's own (street: 0.61 -> 0.55 and 0.46).
+enum class Difficulty_level { base, hard, harder };
+
+/// Parses "base", "hard" or "harder"; returns false otherwise.
+bool parse_difficulty_level(const std::string& name, Difficulty_level& level);
+/// The name of a level, as parse_difficulty_level() accepts it.
+const char* difficulty_level_name(Difficulty_level level);
+/// The confusion factor (Synth_options::confusion) of a level on a preset:
+/// 1 for `base`, the calibrated factors of doc/synthesizer.md otherwise. They
+/// were measured at the default difficulty (1), seed 1, 200,000 faces and 10
+/// views of 800 x 600; other sizes give accuracies within a few points.
+double level_confusion(Preset preset, Difficulty_level level);
+
 /// The class indices of every synthesized scene (classes.txt).
 enum Synth_class : int { ground = 0, wall = 1, vegetation = 2, other = 3, num_synth_classes = 4 };
 
@@ -50,6 +68,12 @@ struct Synth_options
   /// Scales every noise term of the classifier model; 1 is the calibrated
   /// default (argmax face accuracy roughly 65-85%), 0 leaves only the class evidence.
   double difficulty = 1.0;
+  /// Scales, on top of `difficulty`, only the clustered errors that summing
+  /// views does not average away: the 3D confusion field, the class-specific
+  /// confusions and the per-view confusion blobs (not the per-pixel or
+  /// per-facet noise, not the failure preset's terms). 1 leaves the preset as
+  /// it is, bit for bit; level_confusion() gives the calibrated harder levels.
+  double confusion = 1.0;
   /// Target number of mesh faces (the result is within a few percent).
   std::size_t faces = 200000;
   int views = 10;
@@ -73,6 +97,10 @@ struct Synth_summary
   double argmax_face_accuracy = 0.0;
   /// Per class: fraction of the seen faces of that class that argmax labels correctly (recall).
   std::vector<double> argmax_class_recall;
+  /// Pixels of the views that see a face (labelled in gt/), and the fraction
+  /// of them whose likelihood argmax (smallest class on ties) is the true class.
+  std::size_t labelled_pixels = 0;
+  double argmax_pixel_accuracy = 0.0;
   /// Seconds of each step, in execution order ("geometry", "views", ...).
   std::vector<std::pair<std::string, double>> seconds;
 };
@@ -104,7 +132,7 @@ struct Synthetic_view
 
 /// Builds the geometry, the ground truth, the cameras and the surface part of
 /// the classifier model of a preset.
-/// \param options the preset, seed, difficulty, face count, number and size of views
+/// \param options the preset, seed, difficulty, confusion, face count, number and size of views
 /// \returns the scene in memory; no file is written.
 Synthetic_scene make_synthetic_scene(const Synth_options& options);
 
@@ -112,7 +140,7 @@ Synthetic_scene make_synthetic_scene(const Synth_options& options);
 /// \param scene a scene from make_synthetic_scene() with the same `options`
 /// \param context a visibility context over `scene.mesh`
 /// \param view_index index into `scene.views`
-/// \param options the options the scene was made with (seed, difficulty, dtype)
+/// \param options the options the scene was made with (seed, difficulty, confusion, dtype)
 Synthetic_view synthesize_view(const Synthetic_scene& scene, const Visibility_context& context,
                                std::size_t view_index, const Synth_options& options);
 
