@@ -520,7 +520,8 @@ def prior_table(args):
     md.append("### Issue 13's criterion for a default\n")
     md.append("For each prior X: the cells (preset, difficulty) where X does not beat every other prior by at least "
               "0.01 mean IoU on the seed means and on at least two thirds of the seeds (failure: where X is below "
-              "global on the seed mean). Other priors: " + ", ".join(f"`{m}`" for m in priors) + ".\n")
+              "global on the seed mean); in brackets each prior Y that X does not beat so, with the mean of X - Y (a value "
+              "above +0.01 fails on the seeds). Other priors: " + ", ".join(f"`{m}`" for m in priors) + ".\n")
     md.append("| prior | cells that fail | cells | meets it |")
     md.append("|---|---|---|---|")
     for x in priors:
