@@ -60,6 +60,7 @@ Run add_label_command(CLI::App& app)
     Labeling_options o;
     std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
     std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
+    std::string counting = word(o.local.counting);
     std::vector<double> up;  // empty: from the cameras (Labeling_options::up zero)
     std::vector<std::string> orientations;
     std::string max_memory;
@@ -122,6 +123,23 @@ Run add_label_command(CLI::App& app)
     ->check(CLI::IsMember(choices(o.local.normalization)))->capture_default_str();
   cmd->add_option("--histograms-from", a->histograms_from, "coarse (the method) or gt (oracle from gt_faces.txt, analysis only)")
     ->check(CLI::IsMember(choices(o.histograms_from)))->capture_default_str();
+  cmd->add_option("--frequency-weight", o.local.frequency_weight,
+                  "Local prior, per-cell: weight of the class-frequency part -log p(l|cell) of its cost")
+    ->check(finite_number(0.0, max_energy_weight))->capture_default_str();
+  cmd->add_option("--orientation-weight", o.local.orientation_weight,
+                  "Local prior: weight of the orientation part -log p(normal bins|l,cell) of its cost")
+    ->check(finite_number(0.0, max_energy_weight))->capture_default_str();
+  cmd->add_option("--histogram-counting", a->counting,
+                  "Local prior: what a facet adds to the histograms: hard (1 to its coarse label), posterior (its "
+                  "data-term posterior to every class), conditional (its class probabilities under the coarse MRF "
+                  "with its neighbours' coarse labels)")
+    ->check(CLI::IsMember(choices(o.local.counting)))->capture_default_str();
+  cmd->add_option("--prior-rounds", o.prior_rounds,
+                  "Fine solves at most: after each, the prior again from its labels (1: the paper's single solve)")
+    ->check(CLI::Range(1, 1000))->capture_default_str();
+  cmd->add_option("--prior-rounds-settle", o.prior_rounds_settle,
+                  "Stop the rounds when one changes fewer than this fraction of the faces")
+    ->check(finite_number(0.0, 1.0))->capture_default_str();
   cmd->add_option("--fixed-labels", a->fixed_labels,
                   "Corrections by hand: faces that keep a class and that the MRF propagates, as 'FACE CLASS' lines "
                   "(class name or index) or a labeled PLY (its face label; -1 = free) of this mesh "
@@ -253,6 +271,7 @@ Run add_label_command(CLI::App& app)
     o.robust.require_agreement = a->robust_agreement == "on";
     o.robust.multiscale = a->robust_multiscale == "on";
     o.local.normalization = from_word(a->normalization, o.local.normalization);
+    o.local.counting = from_word(a->counting, o.local.counting);
     o.histograms_from = from_word(a->histograms_from, o.histograms_from);
     o.unseen = from_word(a->unseen, o.unseen);
     if (!a->up.empty()) o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);
@@ -336,6 +355,11 @@ Run add_label_command(CLI::App& app)
       log("energy " + std::to_string(r.fine.energy) + " after " + std::to_string(r.fine.sweeps) + " sweeps; coarse " +
           std::to_string(r.coarse_seconds) + " s, prior " + std::to_string(r.prior_seconds) + " s, fine " +
           std::to_string(r.fine_seconds) + " s");
+    if (r.rounds.size() > 1 || o.prior_rounds > 1)
+      for (std::size_t i = 0; i < r.rounds.size(); ++i)
+        log("prior round " + std::to_string(i + 1) + " of at most " + std::to_string(o.prior_rounds) + ": energy " +
+            std::to_string(r.rounds[i].energy) + ", " + std::to_string(r.rounds[i].faces_changed) + " faces changed" +
+            (i + 1 == r.rounds.size() && i + 1 < std::size_t(o.prior_rounds) ? " (settled)" : ""));
 
     clock.lap();
     solver_progress->finish();

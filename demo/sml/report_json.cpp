@@ -54,7 +54,12 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
                 {"azimuth_bins", o.local.azimuth_bins},
                 {"inclination_bins", o.local.inclination_bins},
                 {"normalization", word(o.local.normalization)},
+                {"frequency_weight", o.local.frequency_weight},
+                {"orientation_weight", o.local.orientation_weight},
+                {"counting", word(o.local.counting)},
                 {"epsilon", o.local.epsilon}};
+  j["prior_rounds"] = o.prior_rounds;
+  j["prior_rounds_settle"] = o.prior_rounds_settle;
   // A prior's own options, under its name (e.g. "robust"), from its registry entry.
   const Prior_entry& prior = o.prior.entry();
   if (prior.parameters) {
@@ -124,6 +129,11 @@ nlohmann::json labeling_report_json(const Labeling_report& r, const Labeling_opt
   j["coarse"] = solve_json(r.coarse);
   j["fine"] = solve_json(r.fine);
   j["tiling"] = tiling_json(r);
+  nlohmann::json rounds = nlohmann::json::array();  // every fine solve (Labeling_options::prior_rounds)
+  for (const Prior_round& round : r.rounds)
+    rounds.push_back({{"energy", round.energy}, {"faces_changed", round.faces_changed},
+                      {"prior_seconds", round.prior_seconds}, {"solve_seconds", round.solve_seconds}});
+  j["prior_rounds"] = rounds;
   j["local_prior"] = {{"non_empty_cells", r.local.non_empty_cells},
                       {"grid", {r.local.grid_dims[0], r.local.grid_dims[1], r.local.grid_dims[2]}},
                       {"counted_faces", r.local.counted_faces},

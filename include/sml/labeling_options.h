@@ -120,6 +120,17 @@ struct Labeling_options
   /// cannot say or there are no views; report.up says which.
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
   Histogram_source histograms_from = Histogram_source::coarse;
+  /// Re-estimation of the prior (issue 13): after the fine solve, the prior is
+  /// computed again with the fine labels in place of the coarse ones and the
+  /// fine problem solved again (from the last labels), at most `prior_rounds`
+  /// solves in all, stopping early when a round changes fewer than
+  /// `prior_rounds_settle` of the faces. 1 (the default): one fine solve, the
+  /// paper's method. Only priors that read the coarse labeling re-estimate;
+  /// for the others a second round would repeat the first, so there is one.
+  /// Labeling_report::rounds gives each round's energy and changed faces.
+  int prior_rounds = 1;
+  /// The fraction of faces below which a round's changes count as settled.
+  double prior_rounds_settle = 0.001;
   /// Sweeps, tolerance and capacity precision of alpha-expansion.
   Alpha_expansion_options solver;
   /// The solver of the coarse and fine MRFs; empty: sml's alpha-expansion
@@ -166,6 +177,18 @@ struct Prior_parameter
   bool is_bool = false;
 };
 
+/// One fine solve of a labeling (Labeling_options::prior_rounds).
+struct Prior_round
+{
+  /// The energy of the round's labels under the round's own prior table.
+  double energy = 0.0;
+  /// Faces whose label the round changed (round 1: against the coarse
+  /// labeling, 0 without one; later rounds: against the previous round).
+  std::size_t faces_changed = 0;
+  double prior_seconds = 0.0;  ///< the round's prior table
+  double solve_seconds = 0.0;  ///< the round's fine solve
+};
+
 /// What a run did, for report.json.
 struct Labeling_report
 {
@@ -189,6 +212,9 @@ struct Labeling_report
   Up_estimate up;
   /// The priors' orientation frame (reference "file" when no prior computed one).
   Scene_frame frame;
+  /// Every fine solve, in order (one unless Labeling_options::prior_rounds > 1;
+  /// empty for argmax).
+  std::vector<Prior_round> rounds;
   /// Energy terms of the final labeling (unweighted sums).
   double data_energy = 0, prior_energy = 0, disc_energy = 0, smooth_energy = 0, total_energy = 0;
 };

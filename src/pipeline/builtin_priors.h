@@ -8,7 +8,7 @@
 
 #include <sml/priors/prior_registry.h>
 
-#define SML_BUILTIN_PRIORS(X) X(local) X(none) X(gravity) X(global) X(robust)
+#define SML_BUILTIN_PRIORS(X) X(local) X(none) X(gravity) X(global) X(robust) X(local_gravity)
 
 namespace sml::internal {
 #define SML_DECLARE_BUILTIN_PRIOR(NAME) Prior_entry NAME##_prior_entry();

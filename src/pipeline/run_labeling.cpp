@@ -187,33 +187,62 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   report.coarse_seconds = seconds_since(t0);
   stage_done(options, "coarse solve");
 
-  // The orientation prior.
-  t0 = Clock::now();
-  std::vector<float> prior;
-  if (prior_entry.costs) {
-    if (!tiles) report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
-    const Prior_input input{g, coarse, data_costs, classes, ground_truth, options, &report.frame};
-    prior = prior_entry.costs(input, report);
-    if (!prior.empty() && prior.size() != F * std::size_t(C))
-      throw std::invalid_argument("prior '" + prior_entry.name + "' returned " + std::to_string(prior.size()) +
+  // The orientation prior, from `statistics` (the coarse labeling, or the
+  // previous round's labels).
+  if (prior_entry.costs && !tiles) report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
+  const auto prior_table = [&](const std::vector<int>& statistics) {
+    std::vector<float> table;
+    if (!prior_entry.costs) return table;
+    const Prior_input input{g, statistics, data_costs, classes, ground_truth, options, &report.frame};
+    table = prior_entry.costs(input, report);
+    if (!table.empty() && table.size() != F * std::size_t(C))
+      throw std::invalid_argument("prior '" + prior_entry.name + "' returned " + std::to_string(table.size()) +
                                   " costs, expected faces x classes = " + std::to_string(F * std::size_t(C)));
-  }
+    return table;
+  };
+  t0 = Clock::now();
+  std::vector<float> prior = prior_table(coarse);
   report.prior_seconds = seconds_since(t0);
   stage_done(options, "prior");
   if (in.results) in.results->prior_costs = in.last_stage == Last_stage::prior ? std::move(prior) : prior;
   if (in.last_stage == Last_stage::prior) return {};
 
-  // Fine labeling: every term.
-  t0 = Clock::now();
-  std::vector<float> unary = data_costs;
-  if (!prior.empty())
-    for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
-  Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
-  make_hard(fine, fixed);  // the whole unary of a fixed face, prior included
+  // Fine labeling: every term; then, with prior_rounds > 1 and a prior that
+  // reads a labeling, the prior again from the fine labels and the fine solve
+  // again from them, until a round changes fewer than prior_rounds_settle of
+  // the faces.
+  const bool reestimates = prior_entry.costs && prior_entry.needs_coarse && prior_entry.needs_coarse(options);
+  const int max_rounds = reestimates ? options.prior_rounds : 1;
   std::vector<int> labels = coarse;  // warm start from the coarse labeling when there is one
-  report.fine = solve_labeling_mrf(fine, labels, Solve_stage::fine, solver, options, tiles, report.fine_tiling);
-  check_kept(labels, fixed, "fine solve", solver);
-  report.fine_seconds = seconds_since(t0);
+  report.rounds.clear();
+  report.fine_seconds = 0.0;
+  for (int round = 1; round <= max_rounds; ++round) {
+    Prior_round r;
+    if (round > 1) {
+      t0 = Clock::now();
+      prior = prior_table(labels);
+      r.prior_seconds = seconds_since(t0);
+      report.prior_seconds += r.prior_seconds;
+    } else {
+      r.prior_seconds = report.prior_seconds;
+    }
+    t0 = Clock::now();
+    std::vector<float> unary = data_costs;
+    if (!prior.empty())
+      for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
+    Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
+    make_hard(fine, fixed);  // the whole unary of a fixed face, prior included
+    const std::vector<int> before = labels;
+    report.fine = solve_labeling_mrf(fine, labels, Solve_stage::fine, solver, options, tiles, report.fine_tiling);
+    check_kept(labels, fixed, "fine solve", solver);
+    r.solve_seconds = seconds_since(t0);
+    report.fine_seconds += r.solve_seconds;
+    r.energy = report.fine.energy;
+    if (before.size() == labels.size())
+      for (std::size_t f = 0; f < F; ++f) r.faces_changed += before[f] != labels[f] ? 1 : 0;
+    report.rounds.push_back(r);
+    if (round > 1 && double(r.faces_changed) < options.prior_rounds_settle * double(F)) break;
+  }
   stage_done(options, "fine solve");
 
   // The terms of the final energy, unweighted; a fixed face adds nothing to
@@ -263,6 +292,14 @@ static void check_weights(const Labeling_options& options)
       std::snprintf(text, sizeof text, "expected a finite weight >= 0, found %g", **value);
       throw Option_error(name, text);
     }
+  if (options.prior_rounds < 1 || options.prior_rounds > 1000)
+    throw Option_error("prior_rounds", "expected a number of fine solves in [1, 1000], found " +
+                                         std::to_string(options.prior_rounds));
+  if (!(options.prior_rounds_settle >= 0.0 && options.prior_rounds_settle <= 1.0)) {
+    char text[96];
+    std::snprintf(text, sizeof text, "expected a fraction of the faces in [0, 1], found %g", options.prior_rounds_settle);
+    throw Option_error("prior_rounds_settle", text);
+  }
 }
 
 /// Unseen_faces::void_label: label -1 for every face that no view with evidence sees.

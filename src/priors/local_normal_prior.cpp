@@ -103,6 +103,8 @@ private:
   std::vector<double> m_inclination_cos;              // cos(k pi / I), k = 1..I-1
 };
 
+void check_part_weights(const Local_prior_options& o);
+
 void check_options(const Local_prior_options& o)
 {
   const char* who = "local_normal_prior";
@@ -114,6 +116,19 @@ void check_options(const Local_prior_options& o)
   if (o.azimuth_bins < 1 || o.azimuth_bins > 65535 || o.inclination_bins < 1 || o.inclination_bins > 65535)
     throw std::invalid_argument(std::string(who) + ": bin counts must be in [1, 65535]");
   internal::check_epsilon(who, o.epsilon);
+  check_part_weights(o);
+}
+
+void check_part_weights(const Local_prior_options& o)
+{
+  const std::pair<const char*, double> weights[] = {{"frequency_weight", o.frequency_weight},
+                                                    {"orientation_weight", o.orientation_weight}};
+  for (const auto& [name, value] : weights)
+    if (!(std::isfinite(value) && value >= 0.0)) {
+      char text[96];
+      std::snprintf(text, sizeof text, "expected a finite weight >= 0, found %g", value);
+      throw Option_error(name, text);
+    }
 }
 
 struct Centroid_box
@@ -241,33 +256,21 @@ std::uint64_t Local_normal_histograms::class_total(std::size_t cell, int label) 
   return total;
 }
 
-Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::Vector3d>& normals,
-                                                      const std::vector<Eigen::Vector3d>& centroids,
-                                                      const std::vector<int>& labels, int num_classes,
-                                                      const Local_prior_options& options,
-                                                      const std::vector<double>& face_weights,
-                                                      Local_prior_stats* stats)
+namespace {
+
+// The lattice, every face's cell and bins; the counts are left empty.
+Local_normal_histograms lattice_and_bins(const std::vector<Eigen::Vector3d>& normals,
+                                         const std::vector<Eigen::Vector3d>& centroids, int num_classes,
+                                         const Local_prior_options& options)
 {
-  const Clock::time_point t0 = Clock::now();
   const char* who = "local_normal_prior";
   const std::size_t F = normals.size();
-  if (centroids.size() != F)
-    throw std::invalid_argument(std::string(who) + ": " + std::to_string(centroids.size()) + " centroids for " +
-                                std::to_string(F) + " normals");
-  internal::check_labels(who, labels, F, num_classes);
-  internal::check_face_weights(who, face_weights, F);
-  check_options(options);
-  if (F > std::numeric_limits<std::uint32_t>::max())
-    throw std::invalid_argument(std::string(who) + ": more than 2^32 - 1 faces");
-
   Local_normal_histograms h;
   h.num_classes = num_classes;
   h.azimuth_bins = options.azimuth_bins;
   h.inclination_bins = options.inclination_bins;
   const int A = h.azimuth_bins;
   const int I = h.inclination_bins;
-  const std::size_t L = std::size_t(num_classes);
-  const std::size_t B = std::size_t(A + I);
 
   // The lattice: cubes of edge d from the minimum corner of the centroids' box
   // (in the frame, centred on the box: see Local_prior_options::frame).
@@ -365,7 +368,51 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
                                        h.cell_keys.begin());
     });
   }
-  keys.reset();
+  return h;
+}
+
+void check_sizes(const char* who, std::size_t centroids, std::size_t F)
+{
+  if (centroids != F)
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(centroids) + " centroids for " +
+                                std::to_string(F) + " normals");
+  if (F > std::numeric_limits<std::uint32_t>::max())
+    throw std::invalid_argument(std::string(who) + ": more than 2^32 - 1 faces");
+}
+
+void fill_stats(const Local_normal_histograms& h, std::size_t counted_faces, Clock::time_point t0,
+                Local_prior_stats* stats)
+{
+  if (!stats) return;
+  stats->histogram_seconds = seconds_since(t0);
+  stats->cell_size = h.cell_size;
+  stats->grid_dims = h.grid_dims;
+  stats->non_empty_cells = h.num_cells();
+  stats->counted_faces = counted_faces;
+  stats->histogram_bytes = h.counts.size() * sizeof(std::uint64_t) + h.cell_keys.size() * sizeof(std::uint64_t) +
+                           (h.face_cell.size() + h.face_bins.size()) * sizeof(std::uint32_t);
+}
+
+} // namespace
+
+Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::Vector3d>& normals,
+                                                      const std::vector<Eigen::Vector3d>& centroids,
+                                                      const std::vector<int>& labels, int num_classes,
+                                                      const Local_prior_options& options,
+                                                      const std::vector<double>& face_weights,
+                                                      Local_prior_stats* stats)
+{
+  const Clock::time_point t0 = Clock::now();
+  const char* who = "local_normal_prior";
+  const std::size_t F = normals.size();
+  check_sizes(who, centroids.size(), F);
+  internal::check_labels(who, labels, F, num_classes);
+  internal::check_face_weights(who, face_weights, F);
+  check_options(options);
+  Local_normal_histograms h = lattice_and_bins(normals, centroids, num_classes, options);
+  const int A = h.azimuth_bins;
+  const std::size_t L = std::size_t(num_classes);
+  const std::size_t B = std::size_t(h.bins_per_class());
 
   // The counts. Integer sums are exact, so any split of the faces among the
   // threads gives the same bytes. Few counters: one private copy per thread,
@@ -418,11 +465,7 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
   }
 
   if (stats) {
-    stats->histogram_seconds = seconds_since(t0);
-    stats->cell_size = h.cell_size;
-    stats->grid_dims = h.grid_dims;
-    stats->non_empty_cells = h.num_cells();
-    stats->counted_faces = tbb::parallel_reduce(
+    const std::size_t counted = tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, F, 1 << 14), std::size_t(0),
       [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
         for (std::size_t f = r.begin(); f != r.end(); ++f)
@@ -430,10 +473,141 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
         return n;
       },
       [](std::size_t a, std::size_t b) { return a + b; });
-    stats->histogram_bytes = h.counts.size() * sizeof(std::uint64_t) + h.cell_keys.size() * sizeof(std::uint64_t) +
-                             (h.face_cell.size() + h.face_bins.size()) * sizeof(std::uint32_t);
+    fill_stats(h, counted, t0, stats);
   }
   return h;
+}
+
+Local_normal_histograms build_soft_local_normal_histograms(const std::vector<Eigen::Vector3d>& normals,
+                                                           const std::vector<Eigen::Vector3d>& centroids,
+                                                           const std::vector<float>& class_weights, int num_classes,
+                                                           const Local_prior_options& options,
+                                                           Local_prior_stats* stats)
+{
+  const Clock::time_point t0 = Clock::now();
+  const char* who = "local_normal_prior (soft)";
+  const std::size_t F = normals.size();
+  check_sizes(who, centroids.size(), F);
+  if (num_classes < 1) throw std::invalid_argument(std::string(who) + ": expected at least one class");
+  const std::size_t L = std::size_t(num_classes);
+  if (class_weights.size() != F * L)
+    throw std::invalid_argument(std::string(who) + ": " + std::to_string(class_weights.size()) +
+                                " class weights for " + std::to_string(F) + " faces x " + std::to_string(L) +
+                                " classes");
+  for (std::size_t i = 0; i < class_weights.size(); ++i)
+    if (!(class_weights[i] >= 0.f && class_weights[i] <= 1.f))
+      throw std::invalid_argument(std::string(who) + ": class weight " + std::to_string(i % L) + " of face " +
+                                  std::to_string(i / L) + " is not in [0, 1]");
+  check_options(options);
+  Local_normal_histograms h = lattice_and_bins(normals, centroids, num_classes, options);
+  const int A = h.azimuth_bins;
+  const std::size_t B = std::size_t(h.bins_per_class());
+  // Fixed point, 2^31 units for a weight of 1: integer sums, exact in any order.
+  // One private copy of the counters per thread when they are few, else one
+  // shared array of atomics (as the hard counts).
+  const std::size_t num_counters = h.num_cells() * L * B;
+  const auto add_face = [&](std::size_t f, auto&& add) {
+    const std::uint32_t bins = h.face_bins[f];
+    if (bins == Local_normal_histograms::no_normal) return;
+    const std::size_t base = std::size_t(h.face_cell[f]) * L * B;
+    for (std::size_t l = 0; l < L; ++l) {
+      const std::uint64_t w = static_cast<std::uint64_t>(std::llround(double(class_weights[f * L + l]) * 2147483648.0));
+      if (w == 0) continue;
+      add(base + l * B + (bins & 0xFFFFu), w);
+      add(base + l * B + std::size_t(A) + (bins >> 16), w);
+    }
+  };
+  const std::size_t threads = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
+  if (num_counters * threads <= std::max<std::size_t>(2 * F, 1u << 16)) {
+    tbb::enumerable_thread_specific<std::vector<std::uint64_t>> local(
+      [&] { return std::vector<std::uint64_t>(num_counters, 0); });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
+      std::vector<std::uint64_t>& c = local.local();
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        add_face(f, [&](std::size_t i, std::uint64_t w) { c[i] += w; });
+    });
+    h.counts.assign(num_counters, 0);
+    for (const std::vector<std::uint64_t>& c : local)
+      for (std::size_t i = 0; i < num_counters; ++i) h.counts[i] += c[i];
+  } else {
+    std::vector<std::atomic<std::uint64_t>> shared(num_counters);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t f = r.begin(); f != r.end(); ++f)
+        add_face(f, [&](std::size_t i, std::uint64_t w) { shared[i].fetch_add(w, std::memory_order_relaxed); });
+    });
+    h.counts.resize(num_counters);
+    for (std::size_t i = 0; i < num_counters; ++i) h.counts[i] = shared[i].load(std::memory_order_relaxed);
+  }
+  if (stats) {
+    std::size_t counted = 0;
+    for (std::size_t f = 0; f < F; ++f) counted += h.face_bins[f] != Local_normal_histograms::no_normal ? 1 : 0;
+    fill_stats(h, counted, t0, stats);
+  }
+  return h;
+}
+
+namespace {
+
+// Softmax of -energies over a row, in double: the smallest energy is subtracted first.
+void softmax_row(const double* energies, std::size_t L, float* out)
+{
+  double lo = energies[0];
+  for (std::size_t l = 1; l < L; ++l) lo = std::min(lo, energies[l]);
+  double sum = 0.0;
+  for (std::size_t l = 0; l < L; ++l) sum += std::exp(lo - energies[l]);
+  for (std::size_t l = 0; l < L; ++l) out[l] = static_cast<float>(std::exp(lo - energies[l]) / sum);
+}
+
+} // namespace
+
+std::vector<float> posterior_class_weights(const std::vector<float>& data_costs, int num_classes)
+{
+  if (num_classes < 1 || data_costs.size() % std::size_t(num_classes) != 0)
+    throw std::invalid_argument("posterior_class_weights: the data costs are not faces x classes");
+  const std::size_t L = std::size_t(num_classes), F = data_costs.size() / L;
+  std::vector<float> out(data_costs.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 12), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<double> e(L);
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      for (std::size_t l = 0; l < L; ++l) e[l] = data_costs[f * L + l];
+      softmax_row(e.data(), L, out.data() + f * L);
+    }
+  });
+  return out;
+}
+
+std::vector<float> conditional_class_weights(const std::vector<float>& data_costs, const std::vector<int>& labels,
+                                             const std::vector<std::array<std::uint32_t, 2>>& adjacency,
+                                             int num_classes, double smoothness)
+{
+  const char* who = "conditional_class_weights";
+  if (num_classes < 1 || data_costs.size() != labels.size() * std::size_t(num_classes))
+    throw std::invalid_argument(std::string(who) + ": the data costs are not faces x classes");
+  const std::size_t L = std::size_t(num_classes), F = labels.size();
+  internal::check_labels(who, labels, F, num_classes);
+  if (!std::isfinite(smoothness) || smoothness < 0.0)
+    throw std::invalid_argument(std::string(who) + ": the smoothness must be finite and >= 0");
+  // Per face and class, how many neighbours have that label (integers: exact).
+  std::vector<std::uint32_t> neighbours(F * L, 0), degree(F, 0);
+  for (const auto& e : adjacency) {
+    if (e[0] >= F || e[1] >= F)
+      throw std::invalid_argument(std::string(who) + ": an edge names a face out of range");
+    if (e[0] == e[1]) continue;
+    ++degree[e[0]];
+    ++degree[e[1]];
+    if (labels[e[1]] >= 0) ++neighbours[std::size_t(e[0]) * L + std::size_t(labels[e[1]])];
+    if (labels[e[0]] >= 0) ++neighbours[std::size_t(e[1]) * L + std::size_t(labels[e[0]])];
+  }
+  std::vector<float> out(F * L);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 12), [&](const tbb::blocked_range<std::size_t>& r) {
+    std::vector<double> e(L);
+    for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      for (std::size_t l = 0; l < L; ++l)
+        e[l] = double(data_costs[f * L + l]) + smoothness * double(degree[f] - neighbours[f * L + l]);
+      softmax_row(e.data(), L, out.data() + f * L);
+    }
+  });
+  return out;
 }
 
 std::vector<float> local_normal_costs(const Local_normal_histograms& h, const Local_prior_options& options)
@@ -445,6 +619,10 @@ std::vector<float> local_normal_costs(const Local_normal_histograms& h, const Lo
   if (h.face_bins.size() != F || h.counts.size() != h.num_cells() * L * std::size_t(h.bins_per_class()))
     throw std::invalid_argument("local_normal_costs: inconsistent histograms");
   const bool per_cell = options.normalization == Histogram_normalization::per_cell;
+  check_part_weights(options);
+  // The weights of the two parts (1 and 1: the paper's joint p(n, l | cell);
+  // multiplying by 1.0 is exact, so the defaults give the same bits).
+  const double wf = options.frequency_weight, wo = options.orientation_weight;
   const float cap = static_cast<float>(-std::log(options.epsilon));
 
   // -log of every histogram value, the denominators folded in, so that a
@@ -465,10 +643,12 @@ std::vector<float> local_normal_costs(const Local_normal_histograms& h, const Lo
         float* out = table.data() + (c * L + l) * B;
         const double n = double(h.class_total(c, int(l)));
         const double log_n = n > 0.0 ? std::log(n) : 0.0;
-        const double class_term = per_cell && n > 0.0 ? std::log(cell_total) - log_n : 0.0;
+        const double class_term = per_cell && n > 0.0 ? wf * (std::log(cell_total) - log_n) : 0.0;
         for (std::size_t i = 0; i < B; ++i)
-          out[i] = counts[i] == 0 ? inf
-                                  : static_cast<float>(log_n - std::log(double(counts[i])) + (i < A ? class_term : 0.0));
+          // An empty bin of a present class: the floor, unless the orientation
+          // part is off (weight 0), when only the frequency part is left.
+          out[i] = counts[i] == 0 ? (wo > 0.0 || n == 0.0 ? inf : static_cast<float>(i < A ? class_term : 0.0))
+                                  : static_cast<float>(wo * (log_n - std::log(double(counts[i]))) + (i < A ? class_term : 0.0));
       }
     }
   });
