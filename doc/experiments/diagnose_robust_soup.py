@@ -156,8 +156,8 @@ def main():
         print(f"scene: street seed {args.seed}, {args.faces} faces, {args.views} views of {args.width}x{args.height}; "
               f"dirty soup {len(origin)} faces ({kept.sum()} kept, {seen.sum()} of them seen by a view)")
         print("| variant | cell clean (m) | cell dirty (m) | agreement | seen | unseen | agreement, dirty at the clean "
-              "cell size | accuracy clean | accuracy dirty (kept faces) |")
-        print("|---|---|---|---|---|---|---|---|---|")
+              "cell size | accuracy clean | accuracy dirty (kept faces) | repeated-index faces with their origin's label |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for name, opts in variants:
             lc, cc = label(args, clean, os.path.join(tmp, "c_" + name), opts)
             ld, cd = label(args, dirty, os.path.join(tmp, "d_" + name), opts)
@@ -167,10 +167,13 @@ def main():
             if cc:
                 ldf, _ = label(args, dirty, os.path.join(tmp, "f_" + name), opts + ["--cell-size", f"{cc:.17g}"])
                 fixed = f"{(ldf[kept] == lc[origin[kept]]).mean():.3f}"
+            # The test's second check: the repeated-index face 5 after each defect's face of origin.
+            rep = [f for f in range(len(ld) - 5) if origin[f] >= 0 and origin[f] % 500 == 7]
+            rep_agree = sum(1 for f in rep if ld[f + 5] == ld[f])
             acc_c = float((lc == gt).mean())
             acc_d = float((ld[kept] == gt[origin[kept]]).mean())
             print(f"| {name} | {cc if cc is None else f'{cc:.2f}'} | {cd if cd is None else f'{cd:.2f}'} | "
-                  f"{agree:.3f} | {same[seen].mean():.3f} | {same[~seen].mean():.3f} | {fixed} | {acc_c:.3f} | {acc_d:.3f} |", flush=True)
+                  f"{agree:.3f} | {same[seen].mean():.3f} | {same[~seen].mean():.3f} | {fixed} | {acc_c:.3f} | {acc_d:.3f} | {rep_agree} of {len(rep)} |", flush=True)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 
