@@ -89,5 +89,7 @@ for difficulty in ${LEVELS:-${DIFFICULTIES}}; do
   done
 done
 
+extra=()
+[[ -n "${LEVELS}" && -d "${SCENES_FROM}/prior_table" ]] && extra=(--prior-table "${SCENES_FROM}/prior_table")
 /usr/bin/python3 "${REPO}/doc/experiments/summarize_prior_ideas.py" "${OUT_DIR}/runs" \
-  --csv "${REPO}/doc/experiments/prior_ideas.csv"
+  --csv "${REPO}/doc/experiments/prior_ideas.csv" "${extra[@]}"

@@ -49,13 +49,47 @@ def load(runs):
     return rows
 
 
+def load_prior_table(root, methods):
+    """Runs of run_prior_table.sh (root/<preset>_<level>_s<seed>/<method>/), same scenes, renamed
+    local_per_cell -> local and oracle_per_cell -> oracle, so that its default and oracle runs serve
+    as the baseline when the program's default labels are the same bytes (checked by the caller)."""
+    rows = []
+    for scene in sorted(os.listdir(root)):
+        preset, level, seed = scene.rsplit("_", 2)
+        for theirs, ours in methods.items():
+            d = os.path.join(root, scene, theirs)
+            try:
+                with open(os.path.join(d, "report.json")) as f:
+                    rep = json.load(f)
+                with open(os.path.join(d, "eval", "evaluation.json")) as f:
+                    ev = json.load(f)
+            except (OSError, ValueError):
+                continue
+            rows.append({
+                "preset": preset, "difficulty": level, "seed": int(seed[1:]), "method": ours,
+                "label_args": "(run_prior_table.sh " + theirs + ")", "mean_iou": ev["mean_iou"],
+                "face_mean_iou": ev.get("face_mean_iou"), "prior_seconds": rep["seconds"]["prior"],
+                "fine_seconds": rep["seconds"]["fine"], "coarse_seconds": rep["seconds"]["coarse"],
+                "total_seconds": rep["seconds"]["total"], "rounds": 1, "round_changes": "",
+                "round_energies": "", "faces": rep["result"]["faces"]})
+    return rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs")
     ap.add_argument("--csv")
     ap.add_argument("--base", default="local")
+    ap.add_argument("--prior-table", help="run_prior_table.sh's runs folder: its local_per_cell and "
+                    "oracle_per_cell runs become local and oracle where this folder has none")
     args = ap.parse_args()
     rows = load(args.runs)
+    if args.prior_table:
+        have = {(r["preset"], r["difficulty"], r["method"], r["seed"]) for r in rows}
+        rows += [r for r in load_prior_table(args.prior_table, {"local_per_cell": "local", "oracle_per_cell": "oracle"})
+                 if (r["preset"], r["difficulty"], r["method"], r["seed"]) not in have
+                 and any(q["preset"] == r["preset"] and q["difficulty"] == r["difficulty"] and q["seed"] == r["seed"]
+                         for q in rows)]
     if not rows:
         sys.exit("no finished runs under " + args.runs)
     if args.csv:
