@@ -679,6 +679,19 @@ PYBIND11_MODULE(_sml, m)
     }, "(V, 3) float64, recentred (add origin for the file's coordinates): the vertices of the mesh as labeled, "
        "which are the file's unless reading repaired it (input_repairs['repaired']): then input_vertex maps them "
        "to the file's")
+    .def_property_readonly("file_vertices", [](const Py_scene& s) {
+      // The writers' coordinates (internal::Input_mesh_order::point): the file's, bit for bit.
+      const internal::Input_mesh_order order(s.scene->mesh);
+      std::vector<double> v;
+      v.reserve(3 * order.num_vertices());
+      for (std::size_t i = 0; i < order.num_vertices(); ++i) {
+        const Point_3 p = order.point(i, s.scene->origin);
+        v.insert(v.end(), {p.x(), p.y(), p.z()});
+      }
+      return to_numpy(std::move(v), {py::ssize_t(order.num_vertices()), 3});
+    }, "(input_repairs['file_vertices'], 3) float64: the mesh file's vertices in its order, bit for bit (what "
+       "labeled.ply holds; vertices + origin can differ from them in the last bit where the coordinates are small "
+       "next to the integer origin)")
     .def_property_readonly("input_repairs", [](const Py_scene& s) {
       return json_to_python(cli::mesh_repairs_json(s.repairs, s.scene->mesh.number_of_vertices()).dump());
     }, "what reading the mesh repaired: report.json's input_repairs (dict)")

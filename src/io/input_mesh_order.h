@@ -7,8 +7,13 @@
 // reversed, copies for repeated-index faces) carries the property maps
 // "v:sml_input_vertex" and "f:sml_input_reversed" (scene_io.h,
 // Mesh_read_report); the writers write the file's vertices and faces through them.
+// A scene whose recentring does not give every coordinate back bit for bit
+// (X - origin + origin != X, scene.h) also carries "v:sml_input_point", the
+// file's coordinates, which the writers write instead.
 
 #include <sml/mesh.h>
+
+#include <Eigen/Core>
 
 #include <array>
 #include <cstdint>
@@ -21,6 +26,20 @@ namespace sml::internal {
 /// Names of the property maps that read_mesh adds to a repaired mesh.
 inline constexpr const char* input_vertex_map_name = "v:sml_input_vertex";
 inline constexpr const char* input_reversed_map_name = "f:sml_input_reversed";
+inline constexpr const char* input_point_map_name = "v:sml_input_point";
+
+/// Keeps the file's coordinates on a mesh built from a soup whose points were
+/// `file_points` before recentring: vertex v gets the point of the file vertex
+/// it is or copies (the "v:sml_input_vertex" map, or its own index).
+inline void attach_input_points(Mesh& mesh, const std::vector<Point_3>& file_points)
+{
+  const auto [source, has_source] = mesh.property_map<vertex_descriptor, std::uint32_t>(input_vertex_map_name);
+  auto points = mesh.add_property_map<vertex_descriptor, Point_3>(input_point_map_name).first;
+  for (vertex_descriptor v : mesh.vertices()) {
+    const std::size_t i = has_source ? std::size_t(source[v]) : std::size_t(v.idx());
+    if (i < file_points.size()) points[v] = file_points[i];
+  }
+}
 
 /// How to write a mesh as its input file had it.
 class Input_mesh_order
@@ -48,6 +67,8 @@ public:
     }
     const auto [reversed, has_reversed] = mesh.property_map<face_descriptor, std::uint8_t>(input_reversed_map_name);
     if (has_reversed) m_reversed = reversed;
+    const auto [points, has_points] = mesh.property_map<vertex_descriptor, Point_3>(input_point_map_name);
+    if (has_points) m_input_points = points;
   }
 
   /// The vertices to write, in order (all of the mesh's when it was not repaired).
@@ -55,6 +76,15 @@ public:
   vertex_descriptor vertex(std::size_t i) const
   {
     return m_index.empty() ? vertex_descriptor(Mesh::size_type(i)) : m_written[i];
+  }
+
+  /// The file's coordinates of written vertex i: the kept ones, or the mesh's plus the recentring origin.
+  Point_3 point(std::size_t i, const Eigen::Vector3d& origin) const
+  {
+    const vertex_descriptor v = vertex(i);
+    if (m_input_points) return (*m_input_points)[v];
+    const Point_3& p = m_mesh.point(v);
+    return Point_3(p.x() + origin.x(), p.y() + origin.y(), p.z() + origin.z());
   }
 
   /// The written vertex indices of triangle `f`, in the file's order.
@@ -76,6 +106,7 @@ private:
   std::vector<std::uint32_t> m_index;       // mesh vertex -> written index; empty: identity
   std::vector<vertex_descriptor> m_written; // the written vertices, when m_index is not empty
   std::optional<Mesh::Property_map<face_descriptor, std::uint8_t>> m_reversed;
+  std::optional<Mesh::Property_map<vertex_descriptor, Point_3>> m_input_points;
 };
 
 } // namespace sml::internal

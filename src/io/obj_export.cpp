@@ -67,13 +67,13 @@ void write_labeled_obj(const std::filesystem::path& obj_path, const Mesh& mesh, 
   obj.reserve(mesh.number_of_vertices() * 60 + mesh.number_of_faces() * 30);
   obj += "# written by sml\nmtllib " + mtl_path.filename().string() + "\n";
   for (std::size_t i = 0; i < order.num_vertices(); ++i) {
-    const Point_3& p = mesh.point(order.vertex(i));
+    const Point_3 p = order.point(i, origin);
     obj += "v ";
-    append_double(obj, p.x() + origin.x());
+    append_double(obj, p.x());
     obj += ' ';
-    append_double(obj, p.y() + origin.y());
+    append_double(obj, p.y());
     obj += ' ';
-    append_double(obj, p.z() + origin.z());
+    append_double(obj, p.z());
     obj += '\n';
   }
   int current = -2;

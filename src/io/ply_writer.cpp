@@ -110,10 +110,10 @@ void write_ply(const std::filesystem::path& path, const Mesh& mesh, const Eigen:
       sink.put(rgb[2]);
     };
     for (std::size_t i = 0; i < order.num_vertices(); ++i) {
-      const Point_3& p = mesh.point(order.vertex(i));
-      sink.put(p.x() + origin.x());
-      sink.put(p.y() + origin.y());
-      sink.put(p.z() + origin.z());
+      const Point_3 p = order.point(i, origin);
+      sink.put(p.x());
+      sink.put(p.y());
+      sink.put(p.z());
       if (extra.vertex_labels) put_label((*extra.vertex_labels)[i]);
     }
     for (face_descriptor f : mesh.faces()) {
@@ -184,10 +184,10 @@ void write_plain_color_ply(const std::filesystem::path& path, const Mesh& mesh, 
   {
     Byte_sink sink(file.stream());
     for (std::size_t i = 0; i < order.num_vertices(); ++i) {
-      const Point_3& p = mesh.point(order.vertex(i));
-      sink.put(p.x() + origin.x());
-      sink.put(p.y() + origin.y());
-      sink.put(p.z() + origin.z());
+      const Point_3 p = order.point(i, origin);
+      sink.put(p.x());
+      sink.put(p.y());
+      sink.put(p.z());
       const int l = vertex_labels[i];
       const std::uint8_t* rgb = l >= 0 ? classes[std::size_t(l)].rgb.data() : void_grey;
       sink.put(rgb[0]);

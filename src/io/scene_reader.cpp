@@ -4,6 +4,7 @@
 #include <sml/io/colmap_binary.h>
 #include <sml/io/scene_io.h>
 
+#include "io/input_mesh_order.h"
 #include "io/mesh_soup.h"
 
 #include <algorithm>
@@ -113,8 +114,19 @@ Scene read_scene(const std::filesystem::path& folder, const Scene_read_options& 
   internal::read_triangle_soup(scene.mesh_path, soup, report);
   scene.origin = recentring_origin(soup);
   const Vector_3 shift(scene.origin.x(), scene.origin.y(), scene.origin.z());
+  // The writers give the file's coordinates back as (X - origin) + origin;
+  // where that is not X bit for bit (small coordinates next to an integer
+  // origin), the file's points are kept for them (input_mesh_order.h): 24 bytes
+  // a vertex, only for such scenes.
+  std::vector<Point_3> file_points;
+  for (const Point_3& p : soup.points)
+    if ((p - shift) + shift != p) {
+      file_points = soup.points;
+      break;
+    }
   for (Point_3& p : soup.points) p = p - shift;
   scene.mesh = internal::triangle_soup_to_mesh(scene.mesh_path, soup, report, options.strict);
+  if (!file_points.empty()) internal::attach_input_points(scene.mesh, file_points);
 
   for (View& view : scene.views) {
     view.pose = view.pose.recentred(scene.origin);

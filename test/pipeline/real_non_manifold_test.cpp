@@ -27,6 +27,9 @@
 #include <map>
 #include <utility>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_real_non_manifold_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -111,17 +114,13 @@ TEST_F(Real_non_manifold, labeled_ply_and_obj_are_the_files_mesh_and_the_report_
     const Mesh_soup written = std::string(name) == "labeled.ply" ? sml_test::read_ply_soup(out / name)
                                                                   : sml_test::read_obj_soup(out / name);
     ASSERT_EQ(written.points.size(), file->points.size()) << name << ": vertex count";
-    std::size_t exact = 0;
-    for (std::size_t i = 0; i < file->points.size(); ++i) {
+    // Bit for bit: this mesh's coordinates are small next to its integer recentring origin, so (X - origin) +
+    // origin is not X for about a third of them, and the writers write the file's own coordinates.
+    for (std::size_t i = 0; i < file->points.size(); ++i)
       for (int k = 0; k < 3; ++k)
-        ASSERT_NEAR(written.points[i][k], file->points[i][k], 1e-12 * (1.0 + std::abs(file->points[i][k])))
-          << name << ": vertex " << i;
-      exact += written.points[i] == file->points[i] ? 1 : 0;
-    }
+        ASSERT_EQ(written.points[i][k], file->points[i][k]) << name << ": vertex " << i << ", coordinate " << k;
     ASSERT_EQ(written.faces.size(), file->faces.size()) << name << ": face count";
     for (std::size_t f = 0; f < file->faces.size(); ++f) ASSERT_EQ(written.faces[f], file->faces[f]) << name << ": face " << f;
-    std::cout << "[ " << name << " ] " << exact << " of " << file->points.size() << " vertices bit for bit, "
-              << file->faces.size() << " faces equal" << std::endl;
   }
   const std::vector<int> labels = sml::read_face_labels(out / "labels.txt", file->faces.size());
   EXPECT_EQ(sml::read_labels_file(out / "labeled.ply", file->faces.size()), labels);
@@ -153,3 +152,5 @@ TEST_F(Real_non_manifold, strict_exits_3_naming_the_non_manifold_edges_and_write
 }
 
 } // namespace
+
+} // namespace sml_real_non_manifold_test

@@ -83,9 +83,11 @@ def test_write_labeled_ply_equals_program(street, tmp_path):
     run_program("label", "--scene", street, "--out", tmp_path / "program")
     scene = sml.read_scene(street)
     r = sml.label(scene.vertices, scene.faces, scene.views, scene.classes, likelihoods=load_likelihoods(scene))
-    sml.write_labeled_ply(str(tmp_path / "mine.ply"), scene.vertices, scene.faces, r.labels, scene.classes,
-                          posteriors=r.posteriors, origin=scene.origin)
+    # The file's own coordinates (vertices + origin can differ from them in the last bit).
+    sml.write_labeled_ply(str(tmp_path / "mine.ply"), scene.file_vertices, scene.faces, r.labels, scene.classes,
+                          posteriors=r.posteriors)
     assert filecmp.cmp(tmp_path / "program" / "labeled.ply", tmp_path / "mine.ply", shallow=False)
+    assert np.allclose(scene.file_vertices, scene.vertices + scene.origin, rtol=0, atol=1e-12)
 
 
 def test_label_scene_glb_and_overlays_are_the_programs(scene_dirs, tmp_path):
