@@ -13,6 +13,16 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(SML_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SML_BUILD_DEMO "Build the sml program and the examples" ON)
+# Unity builds: each target's sources compiled in batches of 8, so CGAL's and
+# Eigen's templates are instantiated and compiled once per batch instead of
+# once per file (doc/bad_input.md, "Build time": -36% CPU for sml_io's 26
+# files, -58% for test_io's 7). A batch recompiles as a whole when one of its
+# files changes: for edit-compile cycles, -DSML_UNITY_BUILD=OFF.
+option(SML_UNITY_BUILD "Compile each target's sources in batches (faster full builds)" ON)
+if(SML_UNITY_BUILD AND NOT DEFINED CMAKE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 find_program(SML_CCACHE ccache)
 if(SML_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
@@ -30,6 +40,9 @@ include(GNUInstallDirs)
 sml_add_module(core        DEPENDS sml_deps)
 sml_add_module(io          DEPENDS sml_core)
 target_include_directories(sml_io PRIVATE ${SML_TINYGLTF_INCLUDE_DIR})  # labeled.glb (gltf_writer.cpp)
+# tinygltf's implementation must be compiled alone: in a batch after a file that
+# included tinygltf.h, its include guard would drop the implementation.
+set_source_files_properties(src/io/tinygltf_implementation.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 sml_add_module(visibility  DEPENDS sml_core)
 target_link_libraries(sml_visibility PRIVATE ${SML_ZSTD_LIBRARY})  # the visibility cache's entries (visibility_cache.cpp)
 sml_add_module(data_term   DEPENDS sml_io sml_visibility)

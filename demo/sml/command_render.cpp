@@ -81,9 +81,9 @@ Run add_render_command(CLI::App& app)
     std::vector<std::array<std::uint8_t, 3>> rgb;
     for (const Class_info& c : scene.classes) rgb.push_back(c.rgb);
     cv::Mat picture(h, w, CV_8UC3);
-    internal::draw_labeled_view(faces, visibility.triangles(), view.pose, labels, internal::class_colours_bgr(rgb),
+    sml::internal::draw_labeled_view(faces, visibility.triangles(), view.pose, labels, sml::internal::class_colours_bgr(rgb),
                                 picture);
-    internal::write_picture_png(a->out, picture);
+    sml::internal::write_picture_png(a->out, picture);
     log("rendered view '" + view.name + "' at " + std::to_string(w) + "x" + std::to_string(h) + " to " +
         a->out.string() + " in " + std::to_string(clock.seconds()) + " s");
     return int(exit_ok);

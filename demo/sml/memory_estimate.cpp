@@ -146,7 +146,9 @@ View_scores scores_of(const View& v, double network_scale)
 //    most every face: 8 + 8 C bytes);
 //  - after the data term, --overlays renders one view at a time: its scores, buffers
 //    and three RGB panels (about 20 bytes per pixel of the scores).
-// The total gets 25% of headroom, so that the estimate errs on the side of refusing.
+// The total gets 25% of headroom, so that the estimate errs on the side of refusing. (It
+// also covers the file's coordinates that a mesh whose recentring would not give them back
+// keeps, 24 bytes per vertex, about 12 per face: scene_format.md, "Recentring".)
 // test/robustness/memory_estimate_test.cpp compares it with measured peaks.
 std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale)
 {

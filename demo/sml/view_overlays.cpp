@@ -14,7 +14,7 @@ std::vector<std::filesystem::path> write_view_overlays(const Scene& scene, const
 {
   Class_palette palette;
   for (const Class_info& c : scene.classes) palette.push_back(c.rgb);
-  const std::vector<cv::Vec3b> colours = internal::class_colours_bgr(palette);
+  const std::vector<cv::Vec3b> colours = sml::internal::class_colours_bgr(palette);
   Visibility_options options = visibility;
   options.record_subpixel_faces = false;  // a picture shows pixels only
   const Visibility_context context(scene.mesh);
@@ -30,9 +30,9 @@ std::vector<std::filesystem::path> write_view_overlays(const Scene& scene, const
                               : view.camera.scaled_to(image.width(), image.height());
       const Face_id_buffer faces = context.render(camera, view.pose, options);
       cv::Mat panels;
-      internal::draw_view_overlay(image, faces, context.triangles(), view.pose, labels, colours, panels);
+      sml::internal::draw_view_overlay(image, faces, context.triangles(), view.pose, labels, colours, panels);
       const std::filesystem::path path = out_dir / "overlays" / (view.stem + ".png");
-      internal::write_picture_png(path, panels);
+      sml::internal::write_picture_png(path, panels);
       written.push_back(path);
     }
     progress.update(v + 1, scene.views.size());

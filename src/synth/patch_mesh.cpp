@@ -16,7 +16,6 @@ namespace internal {
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
 
 // Where the vertices and faces of one patch go in the flat arrays.
 struct Patch_layout

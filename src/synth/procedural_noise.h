@@ -15,6 +15,8 @@ namespace sml {
 namespace synth {
 namespace internal {
 
+inline constexpr double pi = 3.14159265358979323846;
+
 inline std::uint64_t splitmix64(std::uint64_t x)
 {
   x += 0x9E3779B97F4A7C15ull;

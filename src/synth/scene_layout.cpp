@@ -11,7 +11,6 @@ namespace internal {
 
 namespace {
 
-constexpr double pi = 3.14159265358979323846;
 // Objects start below the lowest ground point, so that they touch the bumpy ground everywhere.
 constexpr double underground = -0.5;
 

@@ -15,6 +15,9 @@
 #include <fstream>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_atomic_output_file_test {
+
 namespace fs = std::filesystem;
 
 TEST(Atomic_output_file, AFailedWriteNamesTheSystemsReason)
@@ -55,3 +58,5 @@ TEST(Atomic_output_file, AFailedWriteNamesTheSystemsReason)
   EXPECT_EQ(left, 0u) << "a temporary file was left";
   fs::remove_all(dir);
 }
+
+} // namespace sml_atomic_output_file_test

@@ -13,6 +13,9 @@
 #include <iterator>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_camera_models_test {
+
 namespace {
 
 using sml::Camera;
@@ -435,3 +438,5 @@ TEST(Camera_models, ParameterProblems)
 }
 
 } // namespace
+
+} // namespace sml_camera_models_test

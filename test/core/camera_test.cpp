@@ -7,6 +7,9 @@
 #include <cmath>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_camera_test {
+
 namespace {
 
 using sml::Camera;
@@ -209,3 +212,5 @@ TEST(Pose, FromColmapQuaternion)
 }
 
 } // namespace
+
+} // namespace sml_camera_test

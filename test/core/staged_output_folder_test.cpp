@@ -23,6 +23,9 @@
 #include <thread>
 #include <vector>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_staged_output_folder_test {
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -392,3 +395,5 @@ TEST_F(Staged_output_folder_test, KilledAtAnyPointOfItsCommitsTheFolderHoldsOneC
 }
 
 } // namespace
+
+} // namespace sml_staged_output_folder_test

@@ -16,6 +16,9 @@
 
 #include <cstring>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_accumulate_class_evidence_test {
+
 namespace {
 
 using namespace sml_test;
@@ -188,3 +191,5 @@ TEST(Accumulate_class_evidence, same_bytes_with_one_and_two_threads)
 }
 
 } // namespace
+
+} // namespace sml_accumulate_class_evidence_test

@@ -13,6 +13,9 @@
 #include <cmath>
 #include <numeric>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_data_costs_test {
+
 namespace {
 
 using namespace sml_test;
@@ -107,3 +110,5 @@ TEST(Fill_unlabeled_from_neighbors, nothing_labelled_stays_unlabelled)
 }
 
 } // namespace
+
+} // namespace sml_data_costs_test

@@ -21,6 +21,9 @@
 #include <memory>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_score_scale_test {
+
 namespace {
 
 struct Views_with_scores
@@ -196,3 +199,5 @@ TEST(Score_scale, npy_files_with_huge_and_tiny_scores)
 }
 
 } // namespace
+
+} // namespace sml_score_scale_test

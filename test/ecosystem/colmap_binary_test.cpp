@@ -10,6 +10,9 @@
 
 #include <cstring>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_colmap_binary_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Scratch_dir;
@@ -189,3 +192,5 @@ TEST(Colmap_binary, ErrorsNameTheFileTheRecordAndTheField)
   sml_test::write_text(imgs, zero_q);
   expect_input_error([&] { read_colmap_binary(cams, imgs); }, {"images.bin", "quaternion has zero norm"});
 }
+
+} // namespace sml_colmap_binary_test

@@ -16,6 +16,9 @@
 
 #include <map>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_face_graph_labeling_test {
+
 using namespace sml;
 namespace sp = sml::parameters;
 
@@ -221,3 +224,5 @@ TEST(Face_graph_labeling, PosteriorsOutAndGroundTruthIn)
   EXPECT_THROW(sml::label_faces(mesh, scene.views, scene.classes, map, sp::histograms_from(Histogram_source::ground_truth)),
                std::invalid_argument);
 }
+
+} // namespace sml_face_graph_labeling_test

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_labeled_outputs_test {
+
 using namespace sml;
 using sml_test::Scratch_dir;
 
@@ -93,3 +96,5 @@ TEST(Labeled_outputs, ObjHasOneMaterialPerClassAndReadsBack)
   labels[0] = 5;
   EXPECT_THROW(write_labeled_obj(dir / "bad.obj", scene.mesh, scene.origin, labels, classes), std::invalid_argument);
 }
+
+} // namespace sml_labeled_outputs_test

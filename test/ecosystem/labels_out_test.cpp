@@ -24,6 +24,9 @@
 #include <map>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_labels_out_test {
+
 using namespace sml;
 using sml_test::quoted;
 using sml_test::read_text;
@@ -696,3 +699,5 @@ TEST(Labels_out, BadInputIsNamed)
   EXPECT_FALSE(fs::exists(dir / "x.las"));
   EXPECT_FALSE(fs::exists(dir / "e" / "labeled.glb"));
 }
+
+} // namespace sml_labels_out_test

@@ -12,6 +12,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_palette_png_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Scratch_dir;
@@ -88,3 +91,5 @@ TEST(Palette_png, SceneWithAPalettePngLabelsLikeTheLabelPng)
   options.data.hard_confidence = 0.55f;
   EXPECT_NE(label_scene(palette_scene, options).posteriors, got.posteriors);
 }
+
+} // namespace sml_palette_png_test

@@ -22,6 +22,9 @@
 #include <memory>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_evaluate_labels_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -292,3 +295,5 @@ TEST_F(Two_quads, writes_three_panels_json_and_table)
 }
 
 } // namespace
+
+} // namespace sml_evaluate_labels_test

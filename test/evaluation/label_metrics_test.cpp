@@ -8,6 +8,9 @@
 #include <cmath>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_label_metrics_test {
+
 namespace {
 
 constexpr double eps = 1e-12;
@@ -204,3 +207,5 @@ TEST(Face_metrics, rejects_bad_input)
 }
 
 } // namespace
+
+} // namespace sml_label_metrics_test

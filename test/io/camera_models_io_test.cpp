@@ -15,6 +15,9 @@
 #include <cstring>
 #include <limits>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_camera_models_io_test {
+
 namespace {
 
 using sml::Camera;
@@ -221,3 +224,5 @@ TEST(Colmap_camera_models, BinaryErrorsNameTheCameraTheFieldAndWhatWasExpected)
 }
 
 } // namespace
+
+} // namespace sml_camera_models_io_test

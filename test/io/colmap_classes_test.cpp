@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_colmap_classes_test {
+
 using namespace sml;
 using sml_test::Scratch_dir;
 
@@ -60,3 +63,5 @@ TEST(Classes, WriteThenRead)
   classes[2].name = "two words";
   EXPECT_THROW(write_classes(dir / "classes.txt", classes), std::invalid_argument);
 }
+
+} // namespace sml_colmap_classes_test

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <limits>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_likelihood_io_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Scratch_dir;
@@ -229,3 +232,5 @@ TEST(LabelPng, RoundTripAndErrors)
   for (const auto& e : std::filesystem::directory_iterator(dir.path())) files += e.is_regular_file();
   EXPECT_EQ(files, 2u);
 }
+
+} // namespace sml_likelihood_io_test

@@ -11,6 +11,9 @@
 #include <cstring>
 #include <fstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_mesh_io_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Scratch_dir;
@@ -344,3 +347,5 @@ TEST(ReadMesh, DISABLED_MillionFaceBinaryPly)
     for (int k = 0; k < 3; ++k)
       ASSERT_EQ(b.points[b.triangles[f][k]], a.points[a.triangles[f][k]] + Eigen::Vector3d(500000, 5000000, 0));
 }
+
+} // namespace sml_mesh_io_test

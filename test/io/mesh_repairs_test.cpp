@@ -16,6 +16,9 @@
 #include <cstdint>
 #include <iostream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_mesh_repairs_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Mesh_soup;
@@ -213,3 +216,5 @@ TEST(ReadMesh_repairs, real_fountain_mesh_is_written_as_its_file)
   std::cout << "[ real_fountain ] labeled.ply: " << exact << " of " << file.points.size()
             << " vertices bit for bit (origin " << scene.origin.transpose() << ")" << std::endl;
 }
+
+} // namespace sml_mesh_repairs_test

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_scene_reader_test {
+
 using namespace sml;
 using sml_test::expect_input_error;
 using sml_test::Scratch_dir;
@@ -230,3 +233,5 @@ TEST(ReadScene, GroundTruthFacesAreChecked)
   write_text(dir / "gt_faces.txt", "0\n-1\nwall\n1\n");
   expect_input_error([&] { read_scene(dir.path()); }, {"gt_faces.txt:3:", "expected one integer"});
 }
+
+} // namespace sml_scene_reader_test

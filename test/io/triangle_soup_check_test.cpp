@@ -8,6 +8,9 @@
 
 #include <random>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_triangle_soup_check_test {
+
 using sml::internal::is_triangle_soup_a_polygon_mesh;
 using Soup = std::vector<std::array<std::size_t, 3>>;
 
@@ -78,3 +81,5 @@ TEST(TriangleSoupCheck, AgreesWithCgalOnRandomSoups)
   EXPECT_GT(manifold, 300);
   EXPECT_GT(not_manifold, 300);
 }
+
+} // namespace sml_triangle_soup_check_test

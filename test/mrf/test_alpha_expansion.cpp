@@ -13,6 +13,9 @@
 #include <limits>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_alpha_expansion_test {
+
 namespace {
 
 using namespace sml;
@@ -257,3 +260,5 @@ TEST(AlphaExpansion, ToleranceAndSweepLimit)
 }
 
 } // namespace
+
+} // namespace sml_alpha_expansion_test

@@ -11,6 +11,9 @@
 
 #include <gtest/gtest.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_generic_alpha_expansion_test {
+
 namespace {
 
 using namespace sml;
@@ -73,3 +76,5 @@ TEST(GenericAlphaExpansion, SurfaceMeshDualGivesTheCoreResult)
 }
 
 } // namespace
+
+} // namespace sml_generic_alpha_expansion_test

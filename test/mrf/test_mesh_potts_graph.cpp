@@ -9,6 +9,9 @@
 #include <cmath>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_mesh_potts_graph_test {
+
 namespace {
 
 using namespace sml;
@@ -99,3 +102,5 @@ TEST(MeshPottsGraph, ProblemFromMeshAndArraysAgree)
 }
 
 } // namespace
+
+} // namespace sml_mesh_potts_graph_test

@@ -19,6 +19,9 @@
 #include <random>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_tiled_solve_test {
+
 namespace {
 
 using namespace sml;
@@ -228,3 +231,5 @@ TEST(TiledSolve, RejectsPlansThatDoNotFit)
 }
 
 } // namespace
+
+} // namespace sml_tiled_solve_test

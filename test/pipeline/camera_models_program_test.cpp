@@ -24,6 +24,9 @@
 #include <functional>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_camera_models_program_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -223,3 +226,5 @@ TEST_F(Camera_models_program, BadCamerasExitWith3NamingTheFileTheLineOrCameraAnd
 }
 
 } // namespace
+
+} // namespace sml_camera_models_program_test

@@ -18,6 +18,9 @@
 #include <fstream>
 #include <unistd.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_extension_points_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -301,3 +304,5 @@ TEST_F(Extension_points, cgal_alpha_expansion_is_a_reference_backend_of_the_same
 }
 
 } // namespace
+
+} // namespace sml_extension_points_test

@@ -27,6 +27,9 @@
 #include <memory>
 #include <random>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_fixed_labels_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -442,3 +445,5 @@ TEST(Fixed_labels, Reader_forms_and_messages)
 }
 
 } // namespace
+
+} // namespace sml_fixed_labels_test

@@ -28,6 +28,9 @@
 
 #include <unistd.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_frame_invariance_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -220,3 +223,5 @@ TEST(Frame_invariance, EveryPriorGivesTheSameLabelsInARotatedFrame)
 }
 
 } // namespace
+
+} // namespace sml_frame_invariance_test

@@ -21,6 +21,9 @@
 #include <cstdio>
 #include <fstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_input_repairs_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -274,3 +277,5 @@ TEST_F(Input_repairs, a_view_whose_likelihoods_are_all_zero_or_unknown_sees_no_f
 }
 
 } // namespace
+
+} // namespace sml_input_repairs_test

@@ -21,6 +21,9 @@
 #include <memory>
 #include <random>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_label_scene_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -224,3 +227,5 @@ TEST_F(Labeling_street, same_labels_with_one_and_two_threads)
 }
 
 } // namespace
+
+} // namespace sml_label_scene_test

@@ -12,6 +12,9 @@
 #include <sstream>
 #include <unistd.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_prior_registry_test {
+
 namespace {
 
 TEST(Prior_registry, the_built_in_priors_are_registered_with_the_paper_weights)
@@ -66,3 +69,5 @@ TEST(Prior_registry, the_manual_and_the_program_help_list_every_registered_prior
 }
 
 } // namespace
+
+} // namespace sml_prior_registry_test

@@ -24,6 +24,9 @@
 #include <string>
 #include <unistd.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_reference_labels_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -134,3 +137,5 @@ TEST(Reference_labels, every_preset_and_prior_gives_the_recorded_labels)
 }
 
 } // namespace
+
+} // namespace sml_reference_labels_test

@@ -17,6 +17,9 @@
 
 #include <regex>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_sml_program_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -187,3 +190,5 @@ TEST_F(Sml_program, an_unwritable_output_exits_4_and_leaves_no_partial_file)
 }
 
 } // namespace
+
+} // namespace sml_sml_program_test

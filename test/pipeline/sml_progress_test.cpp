@@ -12,6 +12,9 @@
 
 #include <algorithm>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_sml_progress_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -86,3 +89,5 @@ TEST_F(Sml_progress, nothing_with_quiet)
 }
 
 } // namespace
+
+} // namespace sml_sml_progress_test

@@ -20,6 +20,9 @@
 #include <fstream>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_sml_render_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -277,3 +280,5 @@ TEST_F(Sml_render, cameras_from_a_binary_model_folder_give_the_labels_of_the_tex
 }
 
 } // namespace
+
+} // namespace sml_sml_render_test

@@ -15,6 +15,9 @@
 #include <map>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_synth_level_program_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -88,3 +91,5 @@ TEST(Synth_level_program, DefaultIsThePresetAndHarderLowersPixelAccuracy)
   EXPECT_GT(base, hard + 0.03);
   EXPECT_GT(hard, harder + 0.03);
 }
+
+} // namespace sml_synth_level_program_test

@@ -25,6 +25,9 @@
 #include <cstdio>
 #include <memory>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_tiled_labeling_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -230,3 +233,5 @@ TEST_F(Tiled_labeling, ProgramReportsTilesAndRefusesBadValues)
 }
 
 } // namespace
+
+} // namespace sml_tiled_labeling_test

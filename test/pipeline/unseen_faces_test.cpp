@@ -41,6 +41,9 @@
 #include <set>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_unseen_faces_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -561,3 +564,5 @@ TEST_F(Unseen_faces, BadOptionsAreUsageErrors)
 }
 
 } // namespace
+
+} // namespace sml_unseen_faces_test

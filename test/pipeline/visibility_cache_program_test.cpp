@@ -21,6 +21,9 @@
 #include <iterator>
 #include <regex>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_visibility_cache_program_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -294,3 +297,5 @@ TEST_F(Visibility_cache_program, TwoRunsSharingACacheDoNotCorruptIt)
 }
 
 } // namespace
+
+} // namespace sml_visibility_cache_program_test

@@ -9,6 +9,9 @@
 #include <random>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_global_normal_prior_test {
+
 namespace {
 
 using Eigen::Vector3d;
@@ -121,3 +124,5 @@ TEST(GlobalNormalPrior, SameBytesWhateverTheThreadCount)
 }
 
 } // namespace
+
+} // namespace sml_global_normal_prior_test

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_gravity_prior_test {
+
 namespace {
 
 using Eigen::Vector3d;
@@ -66,3 +69,5 @@ TEST(GravityPrior, ClassOrientationsFromClassesTxt)
 }
 
 } // namespace
+
+} // namespace sml_gravity_prior_test

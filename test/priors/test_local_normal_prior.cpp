@@ -12,6 +12,9 @@
 #include <stdexcept>
 #include <tuple>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_local_normal_prior_test {
+
 namespace {
 
 using sml::Histogram_normalization;
@@ -361,3 +364,5 @@ TEST(LocalNormalPrior, RejectsBadInput)
 }
 
 } // namespace
+
+} // namespace sml_local_normal_prior_test

@@ -9,6 +9,9 @@
 #include <random>
 #include <stdexcept>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_robust_normal_prior_test {
+
 namespace {
 
 using sml::Local_prior_options;
@@ -185,3 +188,5 @@ TEST(Robust_normal_prior, rejects_bad_input)
 }
 
 } // namespace
+
+} // namespace sml_robust_normal_prior_test

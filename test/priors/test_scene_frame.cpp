@@ -10,6 +10,9 @@
 #include <random>
 #include <vector>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_scene_frame_test {
+
 namespace {
 
 using Eigen::Vector3d;
@@ -175,3 +178,5 @@ TEST(Scene_frame, LocalPriorCostsDoNotDependOnTheFrame)
 }
 
 } // namespace
+
+} // namespace sml_scene_frame_test

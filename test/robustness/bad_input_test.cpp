@@ -15,6 +15,9 @@
 #include <limits>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_bad_input_test {
+
 namespace {
 
 using namespace sml_test;
@@ -500,3 +503,5 @@ TEST(Output_set, SynthWritesTheWholeSceneOrNothing)
 }
 
 } // namespace
+
+} // namespace sml_bad_input_test

@@ -35,6 +35,9 @@
 #include <cstring>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_far_vertices_labels_test {
+
 namespace {
 
 using namespace sml_test;
@@ -231,3 +234,5 @@ TEST(Far_vertices_labels, UtmScaleSceneWithAndWithoutAStrayVertexAtTheOrigin)
 }
 
 } // namespace
+
+} // namespace sml_far_vertices_labels_test

@@ -20,6 +20,9 @@
 #include <limits>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_hostile_input_test {
+
 namespace {
 
 using namespace sml_test;
@@ -393,3 +396,5 @@ TEST(Odd_input_second_round, MapsRoundedFromOneFactorAreAccepted)
 }
 
 } // namespace
+
+} // namespace sml_hostile_input_test

@@ -26,7 +26,10 @@
 #include <regex>
 #include <sstream>
 
-extern char** environ;
+extern char** environ;  // POSIX: declared by no header (posix_spawn takes it)
+
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_memory_estimate_test {
 
 namespace {
 
@@ -168,3 +171,5 @@ TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
 }
 
 } // namespace
+
+} // namespace sml_memory_estimate_test

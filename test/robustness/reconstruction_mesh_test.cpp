@@ -14,6 +14,9 @@
 #include <cstdio>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_reconstruction_mesh_test {
+
 namespace {
 
 using namespace sml_test;
@@ -150,3 +153,5 @@ TEST(Determinism, LabelsAreByteIdenticalAcrossRunsAndThreads)
 }
 
 } // namespace
+
+} // namespace sml_reconstruction_mesh_test

@@ -24,6 +24,9 @@
 #include <thread>
 #include <vector>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_signal_output_test {
+
 namespace {
 
 using namespace sml_test;
@@ -264,3 +267,5 @@ TEST(Signal_output, EveryPointOfTheOutputPhaseLeavesOneRunsCompleteSet)
 }
 
 } // namespace
+
+} // namespace sml_signal_output_test

@@ -29,6 +29,9 @@
 #include <set>
 #include <sstream>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_real_scene_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -240,3 +243,5 @@ TEST_F(Real_scene, ground_sits_on_upward_facets_and_wall_on_vertical_ones)
 }
 
 } // namespace
+
+} // namespace sml_real_scene_test

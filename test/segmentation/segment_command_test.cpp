@@ -21,6 +21,9 @@
 
 #include <unistd.h>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_segment_command_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -266,3 +269,5 @@ TEST_F(Segment_command, a_scene_without_classes_txt_takes_the_classes_beside_the
 }
 
 } // namespace
+
+} // namespace sml_segment_command_test

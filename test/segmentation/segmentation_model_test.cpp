@@ -23,6 +23,9 @@
 #include <limits>
 #include <thread>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_segmentation_model_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -486,3 +489,5 @@ TEST(Segmentation_inputs, a_model_is_found_by_its_name_first_in_SML_MODEL_PATH_t
   expect_input_error([&] { sml::find_segmentation_model((dir / "none.json").string()); },
                      {"none.json", "missing (the segmentation model description)"});
 }
+
+} // namespace sml_segmentation_model_test

@@ -5,6 +5,8 @@
 // pixel accuracy in order.
 #include <sml/synth/synthesize.h>
 
+#include "synth/synth_test_util.h"
+
 #include <gtest/gtest.h>
 
 #include <iostream>
@@ -19,30 +21,16 @@
 #include <stdexcept>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_difficulty_level_test {
+
 namespace fs = std::filesystem;
 using namespace sml::synth;
 
 namespace {
 
-fs::path scratch(const std::string& name)
-{
-  const fs::path p = fs::path(SML_BINARY_DIR) / "test_synth_tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::map<std::string, std::string> folder_contents(const fs::path& root)
-{
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) {
-      std::ifstream in(e.path(), std::ios::binary);
-      out[fs::relative(e.path(), root).string()] =
-        std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-    }
-  return out;
-}
+fs::path scratch(const std::string& name) { return sml_test::synth_scratch(name); }
+using sml_test::folder_contents;
 
 Synth_options small(Preset preset)
 {
@@ -159,3 +147,5 @@ TEST(Synth_level, LevelsParseAndBadConfusionsThrow)
     EXPECT_THROW(make_synthetic_scene(o), std::invalid_argument) << bad;
   }
 }
+
+} // namespace sml_difficulty_level_test

@@ -4,6 +4,8 @@
 #include <sml/synth/synthesize.h>
 #include <sml/visibility.h>
 
+#include "synth/synth_test_util.h"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -17,34 +19,17 @@
 #include <sstream>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_synthesize_test {
+
 namespace fs = std::filesystem;
 using namespace sml;
 using namespace sml::synth;
 
 namespace {
 
-fs::path scratch(const std::string& name)
-{
-  const fs::path p = fs::path(SML_BINARY_DIR) / "test_synth_tmp" / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
-
-std::string slurp(const fs::path& p)
-{
-  std::ifstream in(p, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-// Every regular file under `root`, relative path -> content.
-std::map<std::string, std::string> folder_contents(const fs::path& root)
-{
-  std::map<std::string, std::string> out;
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    if (e.is_regular_file()) out[fs::relative(e.path(), root).string()] = slurp(e.path());
-  return out;
-}
+fs::path scratch(const std::string& name) { return sml_test::synth_scratch(name); }
+using sml_test::folder_contents;
 
 Synth_options small(Preset preset, std::uint64_t seed = 1)
 {
@@ -308,3 +293,5 @@ TEST(Synth, SmoothingFixesSomeErrorsButNotAll)
   EXPECT_GT(after, before + 0.03);
   EXPECT_LT(after, 0.95);
 }
+
+} // namespace sml_synthesize_test

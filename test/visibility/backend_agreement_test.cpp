@@ -16,6 +16,9 @@
 #include <cstdio>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_backend_agreement_test {
+
 namespace {
 
 using sml::Camera;
@@ -228,3 +231,5 @@ TEST(Visibility_backends, PrintsRenderTimes)
 }
 
 } // namespace
+
+} // namespace sml_backend_agreement_test

@@ -14,6 +14,9 @@
 #include <cmath>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_far_vertices_test {
+
 namespace {
 
 using sml::Face_id_buffer;
@@ -227,3 +230,5 @@ INSTANTIATE_TEST_SUITE_P(Backends, Far_vertices,
                          });
 
 } // namespace
+
+} // namespace sml_far_vertices_test

@@ -15,6 +15,9 @@
 #include <cstdio>
 #include <string>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_fisheye_visibility_test {
+
 namespace {
 
 using sml::Camera;
@@ -210,3 +213,5 @@ TEST(Wide_angle_visibility, RasterizationTimeFisheyeAgainstPinhole)
 }
 
 } // namespace
+
+} // namespace sml_fisheye_visibility_test

@@ -10,6 +10,9 @@
 #include <limits>
 #include <set>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_rasterizer_test {
+
 namespace {
 
 using sml::Face_id_buffer;
@@ -291,3 +294,5 @@ TEST(Rasterizer, RejectsAMalformedCamera)
 }
 
 } // namespace
+
+} // namespace sml_rasterizer_test

@@ -19,6 +19,9 @@
 #include <iterator>
 #include <thread>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_visibility_cache_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -359,3 +362,5 @@ TEST(Visibility_cache, ThreadsSharingAnEntryNeverSeeAPartialOne)
 }
 
 } // namespace
+
+} // namespace sml_visibility_cache_test
