@@ -28,6 +28,9 @@
 #include <memory>
 #include <random>
 
+// The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
+namespace sml_prior_ideas_test {
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -450,3 +453,5 @@ TEST_F(Prior_ideas, program_options_report_and_bad_values)
 }
 
 } // namespace
+
+} // namespace sml_prior_ideas_test
