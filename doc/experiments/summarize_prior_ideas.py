@@ -20,32 +20,43 @@ import sys
 PRESETS = ["street", "fountain", "courtyard", "failure"]
 
 
+def read_run(d, with_meta):
+    """meta.json (when asked), report.json and eval/evaluation.json of run folder d; None if one is missing."""
+    names = (["meta.json"] if with_meta else []) + ["report.json", os.path.join("eval", "evaluation.json")]
+    try:
+        out = []
+        for name in names:
+            with open(os.path.join(d, name)) as f:
+                out.append(json.load(f))
+        return out
+    except (OSError, ValueError):
+        return None
+
+
+def run_row(preset, difficulty, seed, method, label_args, rep, ev):
+    """One CSV row: the run's scores and stage times; the re-estimation rounds, if any, from report.json."""
+    rounds = rep["result"].get("prior_rounds", [])
+    return {
+        "preset": preset, "difficulty": difficulty, "seed": seed, "method": method, "label_args": label_args,
+        "mean_iou": ev["mean_iou"], "face_mean_iou": ev.get("face_mean_iou"),
+        "prior_seconds": rep["seconds"]["prior"], "fine_seconds": rep["seconds"]["fine"],
+        "coarse_seconds": rep["seconds"]["coarse"], "total_seconds": rep["seconds"]["total"],
+        "rounds": len(rounds) or 1,
+        "round_changes": " ".join(str(r["faces_changed"]) for r in rounds),
+        "round_energies": " ".join(f"{r['energy']:.1f}" for r in rounds),
+        "faces": rep["result"]["faces"]}
+
+
 def load(runs):
     rows = []
     for scene in sorted(os.listdir(runs)):
         for method in sorted(os.listdir(os.path.join(runs, scene))):
-            d = os.path.join(runs, scene, method)
-            try:
-                with open(os.path.join(d, "meta.json")) as f:
-                    meta = json.load(f)
-                with open(os.path.join(d, "report.json")) as f:
-                    rep = json.load(f)
-                with open(os.path.join(d, "eval", "evaluation.json")) as f:
-                    ev = json.load(f)
-            except (OSError, ValueError):
+            run = read_run(os.path.join(runs, scene, method), True)
+            if run is None:
                 continue
-            res = rep["result"]
-            rounds = res.get("prior_rounds", [])
-            rows.append({
-                "preset": meta["preset"], "difficulty": str(meta["difficulty"]), "seed": int(meta["seed"]),
-                "method": meta["method"], "label_args": meta["label_args"],
-                "mean_iou": ev["mean_iou"], "face_mean_iou": ev.get("face_mean_iou"),
-                "prior_seconds": rep["seconds"]["prior"], "fine_seconds": rep["seconds"]["fine"],
-                "coarse_seconds": rep["seconds"]["coarse"], "total_seconds": rep["seconds"]["total"],
-                "rounds": len(rounds),
-                "round_changes": " ".join(str(r["faces_changed"]) for r in rounds),
-                "round_energies": " ".join(f"{r['energy']:.1f}" for r in rounds),
-                "faces": res["faces"]})
+            meta, rep, ev = run
+            rows.append(run_row(meta["preset"], str(meta["difficulty"]), int(meta["seed"]), meta["method"],
+                                meta["label_args"], rep, ev))
     return rows
 
 
@@ -57,21 +68,11 @@ def load_prior_table(root, methods):
     for scene in sorted(os.listdir(root)):
         preset, level, seed = scene.rsplit("_", 2)
         for theirs, ours in methods.items():
-            d = os.path.join(root, scene, theirs)
-            try:
-                with open(os.path.join(d, "report.json")) as f:
-                    rep = json.load(f)
-                with open(os.path.join(d, "eval", "evaluation.json")) as f:
-                    ev = json.load(f)
-            except (OSError, ValueError):
+            run = read_run(os.path.join(root, scene, theirs), False)
+            if run is None:
                 continue
-            rows.append({
-                "preset": preset, "difficulty": level, "seed": int(seed[1:]), "method": ours,
-                "label_args": "(run_prior_table.sh " + theirs + ")", "mean_iou": ev["mean_iou"],
-                "face_mean_iou": ev.get("face_mean_iou"), "prior_seconds": rep["seconds"]["prior"],
-                "fine_seconds": rep["seconds"]["fine"], "coarse_seconds": rep["seconds"]["coarse"],
-                "total_seconds": rep["seconds"]["total"], "rounds": 1, "round_changes": "",
-                "round_energies": "", "faces": rep["result"]["faces"]})
+            rep, ev = run
+            rows.append(run_row(preset, level, int(seed[1:]), ours, "(run_prior_table.sh " + theirs + ")", rep, ev))
     return rows
 
 
