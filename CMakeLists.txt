@@ -38,6 +38,26 @@ include(GNUInstallDirs)
 # The pipeline, one library per stage (scene input -> visibility -> data term
 # -> priors -> MRF solve -> output/evaluation); sml::sml gathers them all.
 sml_add_module(core        DEPENDS sml_deps)
+# The processes of one labeling (include/sml/internal/process_group.h): serial,
+# or MPI when the program is started by mpirun (doc/scale_out.md, "MPI").
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  option(SML_MPI "Build the MPI engine (mpirun -np P sml label ...)" ON)
+else()
+  option(SML_MPI "Build the MPI engine (mpirun -np P sml label ...)" OFF)
+  if(SML_MPI)
+    message(FATAL_ERROR "SML_MPI is ON but no MPI was found (Debian: openmpi-bin libopenmpi-dev)")
+  endif()
+  message(STATUS "MPI engine off: no MPI found (Debian: openmpi-bin libopenmpi-dev)")
+endif()
+sml_add_module(distributed DEPENDS sml_core)
+if(SML_MPI)
+  # Plain paths, not MPI::MPI_CXX: the installed package then needs no find_dependency(MPI).
+  target_compile_definitions(sml_distributed PRIVATE SML_WITH_MPI)
+  target_include_directories(sml_distributed SYSTEM PRIVATE ${MPI_CXX_INCLUDE_DIRS})
+  target_compile_options(sml_distributed PRIVATE ${MPI_CXX_COMPILE_OPTIONS})
+  target_link_libraries(sml_distributed PRIVATE ${MPI_CXX_LIBRARIES})
+endif()
 sml_add_module(io          DEPENDS sml_core)
 target_include_directories(sml_io PRIVATE ${SML_TINYGLTF_INCLUDE_DIR})  # labeled.glb (gltf_writer.cpp)
 # tinygltf's implementation must be compiled alone: in a batch after a file that
@@ -45,9 +65,9 @@ target_include_directories(sml_io PRIVATE ${SML_TINYGLTF_INCLUDE_DIR})  # labele
 set_source_files_properties(src/io/tinygltf_implementation.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 sml_add_module(visibility  DEPENDS sml_core)
 target_link_libraries(sml_visibility PRIVATE ${SML_ZSTD_LIBRARY})  # the visibility cache's entries (visibility_cache.cpp)
-sml_add_module(data_term   DEPENDS sml_io sml_visibility)
+sml_add_module(data_term   DEPENDS sml_io sml_visibility sml_distributed)
 sml_add_module(priors      DEPENDS sml_core)
-sml_add_module(mrf         DEPENDS sml_core)
+sml_add_module(mrf         DEPENDS sml_core sml_distributed)
 sml_add_module(evaluation  DEPENDS sml_io sml_visibility)
 sml_add_module(synth       DEPENDS sml_io sml_visibility)
 sml_add_module(pipeline    DEPENDS sml_data_term sml_priors sml_mrf sml_evaluation)
@@ -62,7 +82,7 @@ target_compile_definitions(sml_segmentation PRIVATE
   SML_MODELS_SOURCE_DIR="${PROJECT_SOURCE_DIR}/models")
 
 add_library(sml INTERFACE)
-target_link_libraries(sml INTERFACE sml_core sml_io sml_visibility sml_data_term
+target_link_libraries(sml INTERFACE sml_core sml_distributed sml_io sml_visibility sml_data_term
   sml_priors sml_mrf sml_evaluation sml_synth sml_pipeline sml_segmentation)
 add_library(sml::sml ALIAS sml)
 
@@ -72,7 +92,7 @@ add_library(sml::sml ALIAS sml)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(SML_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/sml)
-install(TARGETS sml_deps sml_core sml_io sml_visibility sml_data_term sml_priors sml_mrf sml_evaluation
+install(TARGETS sml_deps sml_core sml_distributed sml_io sml_visibility sml_data_term sml_priors sml_mrf sml_evaluation
                 sml_synth sml_pipeline sml_segmentation sml
         EXPORT smlTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sml_dev

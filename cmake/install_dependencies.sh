@@ -4,6 +4,8 @@
 set -euo pipefail
 packages=(build-essential cmake ccache libcgal-dev libeigen3-dev libboost-graph-dev libopencv-dev libtbb-dev
           libgtest-dev nlohmann-json3-dev libcli11-dev libtinygltf-dev libzstd-dev
+          # The MPI engine (SML_MPI: mpirun -np P sml label) and its tests.
+          openmpi-bin libopenmpi-dev
           # The Python module (SML_PYTHON) and its tests; python3-open3d for the test that labels an Open3D
           # mesh from its arrays (Debian 12 packages no python3-trimesh: that test is skipped).
           pybind11-dev python3-dev python3-numpy python3-pytest python3-open3d)

@@ -1,0 +1,126 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The processes of MPI_COMM_WORLD as a process group (process_group.h); built with SML_MPI only.
+#ifdef SML_WITH_MPI
+
+#include <sml/internal/process_group.h>
+
+#include <mpi.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace sml::internal {
+
+namespace {
+
+/// MPI counts are ints: messages go in pieces of at most 1 GiB.
+constexpr std::size_t piece_bytes = std::size_t(1) << 30;
+
+void check(int code, const char* what)
+{
+  if (code == MPI_SUCCESS) return;
+  char text[MPI_MAX_ERROR_STRING];
+  int length = 0;
+  MPI_Error_string(code, text, &length);
+  throw std::runtime_error(std::string("MPI: ") + what + " failed: " + std::string(text, std::size_t(length)));
+}
+
+class Mpi_world_group final : public Process_group
+{
+public:
+  Mpi_world_group()
+  {
+    check(MPI_Comm_rank(MPI_COMM_WORLD, &m_rank), "MPI_Comm_rank");
+    check(MPI_Comm_size(MPI_COMM_WORLD, &m_size), "MPI_Comm_size");
+  }
+  int rank() const override { return m_rank; }
+  int size() const override { return m_size; }
+  std::string engine() const override { return "MPI"; }
+
+  void send(int to, Message_tag tag, const Message& message) override
+  {
+    const std::uint64_t n = message.size();
+    check(MPI_Send(&n, 1, MPI_UINT64_T, to, int(tag), MPI_COMM_WORLD), "MPI_Send");
+    for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
+      const int count = int(std::min(piece_bytes, message.size() - at));
+      check(MPI_Send(message.data() + at, count, MPI_BYTE, to, int(tag), MPI_COMM_WORLD), "MPI_Send");
+    }
+  }
+
+  Message receive(int from, Message_tag tag) override
+  {
+    std::uint64_t n = 0;
+    check(MPI_Recv(&n, 1, MPI_UINT64_T, from, int(tag), MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
+    Message message(n);
+    for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
+      const int count = int(std::min(piece_bytes, message.size() - at));
+      check(MPI_Recv(message.data() + at, count, MPI_BYTE, from, int(tag), MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+            "MPI_Recv");
+    }
+    return message;
+  }
+
+  void broadcast(Message& message, int root) override
+  {
+    std::uint64_t n = message.size();
+    check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD), "MPI_Bcast");
+    message.resize(n);
+    for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
+      const int count = int(std::min(piece_bytes, message.size() - at));
+      check(MPI_Bcast(message.data() + at, count, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+    }
+  }
+
+  std::vector<Message> all_gather(const Message& message) override
+  {
+    std::vector<Message> all(static_cast<std::size_t>(m_size));
+    for (int r = 0; r < m_size; ++r) {
+      if (r == m_rank) all[std::size_t(r)] = message;
+      broadcast(all[std::size_t(r)], r);
+    }
+    return all;
+  }
+
+  void barrier() override { check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier"); }
+
+private:
+  int m_rank = 0, m_size = 1;
+};
+
+std::shared_ptr<Mpi_world_group>& world()
+{
+  static std::shared_ptr<Mpi_world_group> group;
+  return group;
+}
+
+} // namespace
+
+std::shared_ptr<Process_group> start_mpi_world_group(int& argc, char**& argv)
+{
+  if (world()) return world();
+  int provided = MPI_THREAD_SINGLE;
+  // The data term sends and receives from whichever TBB thread runs its
+  // serial filter, one call at a time: MPI_THREAD_SERIALIZED.
+  check(MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided), "MPI_Init_thread");
+  if (provided < MPI_THREAD_SERIALIZED)
+    throw std::runtime_error("MPI: this MPI library gives thread level " + std::to_string(provided) +
+                             ", the data term needs MPI_THREAD_SERIALIZED");
+  // Errors are returned (and thrown by check()) rather than aborting the job silently.
+  MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
+  world() = std::make_shared<Mpi_world_group>();
+  return world();
+}
+
+void end_mpi_world_group(bool finalize)
+{
+  if (!world()) return;
+  world().reset();
+  if (finalize) MPI_Finalize();
+}
+
+} // namespace sml::internal
+
+#endif // SML_WITH_MPI
