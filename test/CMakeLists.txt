@@ -38,6 +38,21 @@ foreach(_t test_robustness test_pipeline test_segmentation test_ecosystem)
   endif()
 endforeach()
 
+# The MPI engine (test/distributed): the program run through mpirun; only with SML_MPI.
+if(SML_MPI)
+  file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/distributed/*.cpp)
+  add_executable(test_distributed ${_tests})
+  target_link_libraries(test_distributed PRIVATE sml GTest::gtest GTest::gtest_main)
+  target_include_directories(test_distributed PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(test_distributed PRIVATE
+    SML_TEST_DATA_DIR="${SML_TEST_DATA_DIR}" SML_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    SML_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  if(TARGET sml_program)
+    add_dependencies(test_distributed sml_program)
+  endif()
+  gtest_discover_tests(test_distributed DISCOVERY_TIMEOUT 120 PROPERTIES LABELS distributed)
+endif()
+
 # The examples of demo/examples, run as tests.
 include(${CMAKE_CURRENT_SOURCE_DIR}/examples.cmake)
 

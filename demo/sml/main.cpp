@@ -8,6 +8,7 @@
 
 #include <sml/atomic_file.h>
 #include <sml/error.h>
+#include <sml/internal/process_group_launch.h>
 
 #include <tbb/global_control.h>
 
@@ -15,6 +16,7 @@
 #include <iostream>
 #include <memory>
 #include <new>
+#include <sstream>
 
 namespace sml::cli {
 
@@ -49,10 +51,11 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& json)
 
 } // namespace sml::cli
 
-int main(int argc, char** argv)
+namespace {
+
+int run_sml(int argc, char** argv)
 {
   using namespace sml::cli;
-  install_signal_handling();  // first: before any thread starts
   CLI::App app{"sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)", "sml"};
   app.set_version_flag("--version", std::string("sml ") + SML_VERSION);
   app.require_subcommand(1);
@@ -101,6 +104,17 @@ int main(int argc, char** argv)
     return sml::exit_usage;
   }
 
+  // Under mpirun only `sml label` shares its work; another command would run
+  // whole on every process, each writing the same files.
+  if (sml::internal::current_process_group().size() > 1)
+    for (const auto& c : commands)
+      if (c.first->parsed() && c.first->get_name() != "label") {
+        std::cerr << "sml: error: sml " << c.first->get_name() << " does not run on several processes ("
+                  << sml::internal::current_process_group().size() << " started by mpirun); run it without mpirun"
+                  << std::endl;
+        return sml::exit_usage;
+      }
+
   std::unique_ptr<tbb::global_control> threads;
   if (g.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, g.threads);
@@ -131,4 +145,42 @@ int main(int argc, char** argv)
     return sml::exit_failure;
   }
   return sml::exit_failure;
+}
+
+} // namespace
+
+int main(int argc, char** argv)
+{
+  sml::cli::install_signal_handling();  // first: before any thread starts
+  // Started by mpirun (or srun): one of its processes (doc/scale_out.md, "MPI").
+  std::shared_ptr<sml::internal::Process_group> processes;
+  try {
+    processes = sml::internal::join_launched_processes(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_usage;
+  }
+  if (!processes || processes->rank() == 0) {
+    const int code = run_sml(argc, argv);
+    sml::internal::leave_launched_processes(code == 0);
+    return code;
+  }
+  // The other processes log nothing: process 0 speaks for the job. An error
+  // is said here too, since it may be this process's alone, unless every
+  // process has it: a usage error (exit 2: the same options on every process)
+  // or one that came through a collective (failure_is_shared).
+  sml::cli::global_options().quiet = true;
+  std::ostringstream held;
+  std::streambuf* const stderr_buffer = std::cerr.rdbuf(held.rdbuf());
+  const int code = run_sml(argc, argv);
+  std::cerr.rdbuf(stderr_buffer);
+  if (code != 0 && code != sml::exit_usage && !sml::internal::failure_is_shared()) {
+    std::istringstream lines(held.str());
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind("sml: ", 0) == 0 && line.find("error") != std::string::npos)
+        std::cerr << "sml: process " << processes->rank() << " of " << processes->size() << ": " << line.substr(5)
+                  << std::endl;
+  }
+  sml::internal::leave_launched_processes(code == 0);
+  return code;
 }

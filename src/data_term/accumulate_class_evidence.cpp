@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <sml/data_term.h>
 #include <sml/error.h>
+#include <sml/internal/process_group.h>
 #include <sml/io/likelihood_io.h>
 #include <sml/likelihood_source.h>
 
@@ -12,6 +13,9 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
+#include <new>
+#include <stdexcept>
+#include <string>
 #include <optional>
 
 namespace sml {
@@ -182,6 +186,172 @@ void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer
 } // namespace
 } // namespace internal
 
+namespace internal {
+namespace {
+
+/// A view's failure, carried to the process that adds the views (and from it
+/// to every process), then thrown there as the same exception.
+struct View_failure
+{
+  enum Kind : std::uint8_t { input, option, output, memory, other };
+  Kind kind = other;
+  std::string text;          // what(); for input: the message after "<file>[:<line>]: "
+  std::string file, parameter;
+  std::uint64_t line = 0;
+
+  static View_failure of_current_exception()
+  {
+    View_failure f;
+    try {
+      throw;
+    } catch (const Input_error& e) {
+      f.kind = input;
+      f.file = e.file().string();
+      f.line = e.line();
+      const std::string prefix = f.file + (f.line > 0 ? ":" + std::to_string(f.line) : std::string()) + ": ";
+      const std::string what = e.what();
+      f.text = what.compare(0, prefix.size(), prefix) == 0 ? what.substr(prefix.size()) : what;
+    } catch (const Option_error& e) {
+      f.kind = option;
+      f.parameter = e.parameter();
+      f.text = e.message();
+    } catch (const Output_error& e) {
+      f.kind = output;
+      f.text = e.what();
+    } catch (const std::bad_alloc&) {
+      f.kind = memory;
+    } catch (const std::exception& e) {
+      f.text = e.what();
+    } catch (...) {
+      f.text = "unknown exception";
+    }
+    return f;
+  }
+  [[noreturn]] void raise() const
+  {
+    switch (kind) {
+    case input: throw Input_error(file, std::size_t(line), text);
+    case option: throw Option_error(parameter, text);
+    case output: throw Output_error(text);
+    case memory: throw std::bad_alloc();
+    case other: break;
+    }
+    throw std::runtime_error(text);
+  }
+  void write(Message_writer& w) const
+  {
+    w.value(std::uint8_t(kind)).string(text).string(file).string(parameter).value(line);
+  }
+  static View_failure read(Message_reader& r)
+  {
+    View_failure f;
+    f.kind = Kind(r.value<std::uint8_t>());
+    f.text = r.string();
+    f.file = r.string();
+    f.parameter = r.string();
+    f.line = r.value<std::uint64_t>();
+    return f;
+  }
+};
+
+void write_coverage(Message_writer& w, const View_coverage& c)
+{
+  w.string(c.name).value(std::int32_t(c.width)).value(std::int32_t(c.height));
+  w.value(std::uint64_t(c.covered_pixels)).value(std::uint64_t(c.visible_faces)).value(std::uint64_t(c.subpixel_faces));
+  w.value(std::uint8_t(c.used)).value(std::uint8_t(c.evidence)).value(std::uint8_t(c.visibility_cache));
+  w.string(c.visibility_cache_problem);
+}
+
+View_coverage read_coverage(Message_reader& r)
+{
+  View_coverage c;
+  c.name = r.string();
+  c.width = r.value<std::int32_t>();
+  c.height = r.value<std::int32_t>();
+  c.covered_pixels = std::size_t(r.value<std::uint64_t>());
+  c.visible_faces = std::size_t(r.value<std::uint64_t>());
+  c.subpixel_faces = std::size_t(r.value<std::uint64_t>());
+  c.used = r.value<std::uint8_t>() != 0;
+  c.evidence = r.value<std::uint8_t>() != 0;
+  c.visibility_cache = Visibility_cache_outcome(r.value<std::uint8_t>());
+  c.visibility_cache_problem = r.string();
+  return c;
+}
+
+/// A view's contribution (or its failure) as a message to the process that adds the views.
+Message encode_contribution(const View_contribution& c, const std::optional<View_failure>& failure)
+{
+  Message_writer w;
+  w.value(std::uint64_t(c.view)).value(std::uint8_t(failure ? 1 : 0));
+  if (failure) {
+    failure->write(w);
+    return w.take();
+  }
+  write_coverage(w, c.coverage);
+  w.value(std::uint8_t(c.has_evidence)).vector(c.faces).vector(c.mass).vector(c.area);
+  return w.take();
+}
+
+std::unique_ptr<View_contribution> decode_contribution(const Message& m, std::size_t view, std::size_t F, int C,
+                                                       std::optional<View_failure>& failure)
+{
+  Message_reader r(m);
+  auto c = std::make_unique<View_contribution>();
+  c->view = std::size_t(r.value<std::uint64_t>());
+  if (c->view != view)
+    throw std::logic_error("data term: the contribution of view " + std::to_string(c->view) + " came for view " +
+                           std::to_string(view));
+  if (r.value<std::uint8_t>() != 0) {
+    failure = View_failure::read(r);
+    return c;
+  }
+  c->coverage = read_coverage(r);
+  c->has_evidence = r.value<std::uint8_t>() != 0;
+  c->faces = r.vector<std::uint32_t>();
+  c->mass = r.vector<double>();
+  c->area = r.vector<float>();
+  const bool consistent = c->mass.size() == c->faces.size() * std::size_t(C) && c->area.size() == c->faces.size() &&
+                          std::all_of(c->faces.begin(), c->faces.end(), [F](std::uint32_t f) { return f < F; });
+  if (!consistent || !r.at_end())
+    throw std::logic_error("data term: the contribution of view " + std::to_string(view) + " is malformed");
+  return c;
+}
+
+/// The result of the data term (or the first failure in view order), from the
+/// process that added the views to every process.
+Message encode_evidence(const Class_evidence& ev, const std::optional<View_failure>& failure)
+{
+  Message_writer w;
+  w.value(std::uint8_t(failure ? 1 : 0));
+  if (failure) {
+    failure->write(w);
+    return w.take();
+  }
+  w.value(std::int32_t(ev.num_classes)).vector(ev.mass).vector(ev.seen_area).vector(ev.view_count);
+  w.value(std::uint64_t(ev.views.size()));
+  for (const View_coverage& c : ev.views) write_coverage(w, c);
+  return w.take();
+}
+
+void decode_evidence(const Message& m, Class_evidence& ev)
+{
+  Message_reader r(m);
+  if (r.value<std::uint8_t>() != 0) {
+    const View_failure failure = View_failure::read(r);
+    mark_failure_shared();  // every process throws it: process 0 says it
+    failure.raise();
+  }
+  ev.num_classes = r.value<std::int32_t>();
+  ev.mass = r.vector<double>();
+  ev.seen_area = r.vector<float>();
+  ev.view_count = r.vector<std::uint32_t>();
+  ev.views.resize(std::size_t(r.value<std::uint64_t>()));
+  for (View_coverage& c : ev.views) c = read_coverage(r);
+}
+
+} // namespace
+} // namespace internal
+
 Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num_classes,
                                          const Visibility_context& visibility, const Data_term_options& options)
 {
@@ -189,12 +359,21 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   const std::size_t F = visibility.triangles().num_faces();
   const std::shared_ptr<const Likelihood_source> source =
     options.likelihoods ? options.likelihoods : std::make_shared<File_likelihood_source>(options.palette);
+  // The processes (process_group.h): view v is read and rendered by process
+  // view_owner(v, P); process 0 adds every view's contribution in scene order
+  // (the serial order, so the sums are the single process's bit for bit) and
+  // hands the result to every process. One process: as always.
+  internal::Process_group& group = internal::current_process_group();
+  const int P = group.size(), me = group.rank();
+  const bool distributed = P > 1;
   Class_evidence ev;
   ev.num_classes = C;
-  ev.mass.assign(F * std::size_t(C), 0.0);
-  ev.seen_area.assign(F, 0.f);
-  if (options.count_views) ev.view_count.assign(F, 0);
   ev.views.resize(views.size());
+  if (me == 0) {
+    ev.mass.assign(F * std::size_t(C), 0.0);
+    ev.seen_area.assign(F, 0.f);
+    if (options.count_views) ev.view_count.assign(F, 0);
+  }
 
   // Slot maps are large (4 bytes per face); keep one per token in flight.
   std::mutex pool_mutex;
@@ -215,13 +394,64 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   std::optional<Mesh_digest> digest;
   if (options.visibility_cache) digest = mesh_digest(visibility.triangles());
 
-  std::size_t next = 0, done = 0;
+  // One view read, rendered and summed per facet.
+  const auto contribute = [&](std::size_t v, internal::View_contribution& out) {
+    out.view = v;
+    const View& view = views[v];
+    out.coverage.name = view.name;
+    std::optional<Likelihood_image> loaded = source->load(v, view, C);
+    if (!loaded) return;
+    Likelihood_image& image = *loaded;
+    image.hard_confidence = options.hard_confidence;
+    const Camera cam = internal::camera_for_image(view, image.width(), image.height(), source->origin(v, view));
+    Face_id_buffer buffer;
+    if (options.visibility_cache) {
+      Visibility_cache::Result cached =
+        options.visibility_cache->render(visibility, *digest, view.name, v, cam, view.pose, options.visibility);
+      buffer = std::move(cached.buffer);
+      out.coverage.visibility_cache = cached.outcome;
+      out.coverage.visibility_cache_problem = std::move(cached.problem);
+    } else {
+      buffer = visibility.render(cam, view.pose, options.visibility);
+    }
+    out.coverage.width = image.width();
+    out.coverage.height = image.height();
+    out.coverage.used = true;
+    auto slots = take_slots();
+    internal::accumulate_view(image, buffer, C, *slots, out);
+    give_slots(std::move(slots));
+  };
+  // Views are added in scene order: the sums do not depend on the threads or
+  // the processes. A view without evidence adds nothing, not even the area it sees.
+  std::size_t done = 0;
+  const auto add = [&](const internal::View_contribution& c) {
+    for (std::size_t i = 0; c.has_evidence && i < c.faces.size(); ++i) {
+      const std::size_t f = c.faces[i];
+      double* dst = ev.mass.data() + f * C;
+      const double* src = c.mass.data() + i * C;
+      for (int l = 0; l < C; ++l) dst[l] += src[l];
+      ev.seen_area[f] += c.area[i];
+    }
+    if (c.has_evidence && options.count_views)  // its own loop: nothing added to the one above when off
+      for (std::size_t i = 0; i < c.faces.size(); ++i) ev.view_count[c.faces[i]] += c.area[i] > 0.f ? 1 : 0;
+    ev.views[c.view] = c.coverage;
+    ++done;
+    if (options.progress) options.progress(done, views.size());
+  };
+
+  std::size_t next = 0;
   const std::size_t tokens = std::size_t(tbb::this_task_arena::max_concurrency()) + 1;
   // The contributions are owned here, not by the pipeline: only view indices
   // travel between the filters. When a view throws (a bad likelihood file),
   // oneTBB cancels the pipeline without destroying the items in flight, which
   // leaked them when they were shared_ptrs (found by LeakSanitizer).
   std::vector<std::unique_ptr<internal::View_contribution>> contributions(views.size());
+  // With several processes a view's failure does not cancel the pipeline: it
+  // travels to process 0 as the view's message, so that every process takes
+  // part in the same messages; the first failure in view order is thrown by
+  // every process after the exchange.
+  std::vector<std::optional<internal::View_failure>> failures(distributed ? views.size() : 0);
+  std::optional<internal::View_failure> first_failure;
   tbb::parallel_pipeline(
     tokens,
     tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
@@ -235,51 +465,47 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
       tbb::make_filter<std::size_t, std::size_t>(
         tbb::filter_mode::parallel,
         [&](std::size_t v) -> std::size_t {
+          if (internal::view_owner(v, P) != me) return v;  // another process's view
           contributions[v] = std::make_unique<internal::View_contribution>();
-          internal::View_contribution* out = contributions[v].get();
-          out->view = v;
-          const View& view = views[v];
-          out->coverage.name = view.name;
-          std::optional<Likelihood_image> loaded = source->load(v, view, C);
-          if (!loaded) return v;
-          Likelihood_image& image = *loaded;
-          image.hard_confidence = options.hard_confidence;
-          const Camera cam = internal::camera_for_image(view, image.width(), image.height(), source->origin(v, view));
-          Face_id_buffer buffer;
-          if (options.visibility_cache) {
-            Visibility_cache::Result cached =
-              options.visibility_cache->render(visibility, *digest, view.name, v, cam, view.pose, options.visibility);
-            buffer = std::move(cached.buffer);
-            out->coverage.visibility_cache = cached.outcome;
-            out->coverage.visibility_cache_problem = std::move(cached.problem);
-          } else {
-            buffer = visibility.render(cam, view.pose, options.visibility);
+          if (!distributed) {
+            contribute(v, *contributions[v]);
+            return v;
           }
-          out->coverage.width = image.width();
-          out->coverage.height = image.height();
-          out->coverage.used = true;
-          auto slots = take_slots();
-          internal::accumulate_view(image, buffer, C, *slots, *out);
-          give_slots(std::move(slots));
+          try {
+            contribute(v, *contributions[v]);
+          } catch (...) {
+            failures[v] = internal::View_failure::of_current_exception();
+          }
           return v;
         }) &
       tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
-        const std::unique_ptr<internal::View_contribution> c = std::move(contributions[v]);
-        // Views are added in scene order: the sums do not depend on the threads.
-        // A view without evidence adds nothing, not even the area it sees.
-        for (std::size_t i = 0; c->has_evidence && i < c->faces.size(); ++i) {
-          const std::size_t f = c->faces[i];
-          double* dst = ev.mass.data() + f * C;
-          const double* src = c->mass.data() + i * C;
-          for (int l = 0; l < C; ++l) dst[l] += src[l];
-          ev.seen_area[f] += c->area[i];
+        const int owner = internal::view_owner(v, P);
+        if (me != 0) {  // a view of this process goes to process 0
+          if (owner != me) return;
+          const std::unique_ptr<internal::View_contribution> c = std::move(contributions[v]);
+          group.send(0, internal::Message_tag::view_contribution, internal::encode_contribution(*c, failures[v]));
+          return;
         }
-        if (c->has_evidence && options.count_views)  // its own loop: nothing added to the one above when off
-          for (std::size_t i = 0; i < c->faces.size(); ++i) ev.view_count[c->faces[i]] += c->area[i] > 0.f ? 1 : 0;
-        ev.views[c->view] = std::move(c->coverage);
-        ++done;
-        if (options.progress) options.progress(done, views.size());
+        std::unique_ptr<internal::View_contribution> c;
+        std::optional<internal::View_failure> failure;
+        if (owner == 0) {
+          c = std::move(contributions[v]);
+          if (distributed) failure = std::move(failures[v]);
+        } else {
+          c = internal::decode_contribution(group.receive(owner, internal::Message_tag::view_contribution), v, F, C,
+                                            failure);
+        }
+        if (failure) {
+          if (!first_failure) first_failure = std::move(failure);
+          return;
+        }
+        if (!first_failure) add(*c);
       }));
+  if (!distributed) return ev;
+  internal::Message result = me == 0 ? internal::encode_evidence(ev, first_failure) : internal::Message();
+  if (me == 0) ev = Class_evidence();  // the message holds it: not twice in memory
+  group.broadcast(result, 0);
+  internal::decode_evidence(result, ev);
   return ev;
 }
 

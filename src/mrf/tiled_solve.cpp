@@ -2,6 +2,8 @@
 // A Potts problem solved in tiles, then seam strips (tiled_solve.h, doc/scale_out.md).
 #include <sml/mrf/tiled_solve.h>
 
+#include <sml/internal/process_group.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -122,6 +124,65 @@ void check_region(const Potts_problem& problem, const std::vector<std::uint32_t>
   for (std::size_t i = 0; i < region.size(); ++i)
     if (region[i] >= problem.num_nodes || (i > 0 && region[i] <= region[i - 1]))
       throw std::invalid_argument("tiled_solve: a region's nodes must be increasing node indices");
+}
+
+/// What a region's solve hands back: the labels the step keeps (the core's,
+/// in core order, for a tile; the region's, in region order, for a strip or a
+/// core), the solver's counts and the region's size.
+struct Region_outcome
+{
+  std::vector<int> labels;
+  Alpha_expansion_result result;
+  std::size_t region_size = 0;
+};
+
+/// Runs `job(k)` for every region k of a step on the processes of
+/// current_process_group(): region k on the process balance_jobs() gives it
+/// (the same on every process: a function of the sizes and the process count),
+/// the regions of a process in parallel, the largest first; then every
+/// process receives every outcome (all_gather). The regions of a step read
+/// only the labels before the step, so where a region is solved does not
+/// change its outcome: the labels are those of one process bit for bit.
+template <class Job>
+std::vector<Region_outcome> solve_regions_on_processes(const std::vector<std::size_t>& sizes, const Job& job)
+{
+  internal::Process_group& group = internal::current_process_group();
+  const int P = group.size(), me = group.rank();
+  const std::vector<int> owner = internal::balance_jobs(sizes, P);
+  std::vector<std::size_t> mine;
+  for (std::size_t k = 0; k < sizes.size(); ++k)
+    if (owner[k] == me) mine.push_back(k);
+  std::stable_sort(mine.begin(), mine.end(), [&](std::size_t a, std::size_t b) { return sizes[a] > sizes[b]; });
+  std::vector<Region_outcome> out(sizes.size());
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mine.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) out[mine[i]] = job(mine[i]);
+  });
+  if (P == 1) return out;
+  internal::Message_writer w;
+  for (const std::size_t k : mine) {
+    const Region_outcome& o = out[k];
+    w.value(std::uint64_t(k)).vector(o.labels).value(std::uint64_t(o.region_size));
+    w.value(std::int32_t(o.result.sweeps)).value(std::int32_t(o.result.expansions));
+    w.value(std::int32_t(o.result.accepted_expansions));
+  }
+  const std::vector<internal::Message> all = group.all_gather(w.take());
+  for (int p = 0; p < P; ++p) {
+    if (p == me) continue;
+    internal::Message_reader r(all[std::size_t(p)]);
+    while (!r.at_end()) {
+      const std::uint64_t k = r.value<std::uint64_t>();
+      if (k >= out.size() || owner[k] != p)
+        throw std::logic_error("tiled_solve: process " + std::to_string(p) + " sent the outcome of region " +
+                               std::to_string(k) + ", which it does not solve");
+      Region_outcome& o = out[k];
+      o.labels = r.vector<int>();
+      o.region_size = std::size_t(r.value<std::uint64_t>());
+      o.result.sweeps = r.value<std::int32_t>();
+      o.result.expansions = r.value<std::int32_t>();
+      o.result.accepted_expansions = r.value<std::int32_t>();
+    }
+  }
+  return out;
 }
 
 } // namespace
@@ -415,29 +476,37 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
     rep.steps.push_back(step);
   };
 
-  // Step 1: the tiles, in parallel, the largest first (the order does not change the result).
+  // Step 1: the tiles, in parallel (on the processes, then each process's
+  // tiles in parallel), the largest first (the order does not change the result).
   {
     const auto t0 = Clock::now();
     const std::size_t T = plan.num_tiles();
-    std::vector<std::size_t> order(T);
-    std::iota(order.begin(), order.end(), std::size_t(0));
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return plan.tile_core_size(a) > plan.tile_core_size(b); });
+    std::vector<std::size_t> core_sizes(T);
+    for (std::size_t t = 0; t < T; ++t) core_sizes[t] = plan.tile_core_size(t);
+    const std::vector<Region_outcome> outcomes = solve_regions_on_processes(core_sizes, [&](std::size_t t) {
+      const std::vector<std::uint32_t> region = tile_region(plan, t, tiling.halo);
+      Region_solve solved = solve_with(problem, incidence, region, labels, solver, inner, stage, scratch.local());
+      // Keep the core: the region's nodes of tile t, in the order of plan.tile_nodes.
+      Region_outcome o;
+      o.labels.reserve(plan.tile_core_size(t));
+      for (std::size_t i = 0; i < region.size(); ++i)
+        if (plan.node_tile[region[i]] == t) o.labels.push_back(solved.labels[i]);
+      o.result = solved.result;
+      o.region_size = region.size();
+      return o;
+    });
+    std::vector<int> next(labels.size());
     std::vector<Alpha_expansion_result> results(T);
     std::vector<std::size_t> region_sizes(T);
-    std::vector<int> next(labels.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, T, 1), [&](const tbb::blocked_range<std::size_t>& r) {
-      for (std::size_t k = r.begin(); k != r.end(); ++k) {
-        const std::size_t t = order[k];
-        const std::vector<std::uint32_t> region = tile_region(plan, t, tiling.halo);
-        Region_solve solved = solve_with(problem, incidence, region, labels, solver, inner, stage, scratch.local());
-        // Keep the core: the region's nodes of tile t.
-        for (std::size_t i = 0; i < region.size(); ++i)
-          if (plan.node_tile[region[i]] == t) next[region[i]] = solved.labels[i];
-        results[t] = solved.result;
-        region_sizes[t] = region.size();
-      }
-    });
+    for (std::size_t t = 0; t < T; ++t) {
+      const std::uint32_t* core = plan.tile_nodes.data() + plan.tile_offsets[t];
+      if (outcomes[t].labels.size() != plan.tile_core_size(t))
+        throw std::logic_error("tiled_solve: tile " + std::to_string(t) + " came back with " +
+                               std::to_string(outcomes[t].labels.size()) + " core labels");
+      for (std::size_t i = 0; i < outcomes[t].labels.size(); ++i) next[core[i]] = outcomes[t].labels[i];
+      results[t] = outcomes[t].result;
+      region_sizes[t] = outcomes[t].region_size;
+    }
     Tiled_solve_step step;
     step.name = "tiles";
     step.regions = T;
@@ -461,15 +530,26 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
       const auto t0 = Clock::now();
       const std::vector<std::size_t>& batch = batches[b];
       next = labels;
-      std::vector<Alpha_expansion_result> results(batch.size());
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, batch.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t k = r.begin(); k != r.end(); ++k) {
-          const Seam_strip& region = regions[batch[k]];
-          Region_solve solved = solve_with(problem, incidence, region.nodes, labels, solver, inner, stage, scratch.local());
-          for (std::size_t i = 0; i < region.nodes.size(); ++i) next[region.nodes[i]] = solved.labels[i];
-          results[k] = solved.result;
-        }
+      std::vector<std::size_t> sizes(batch.size());
+      for (std::size_t k = 0; k < batch.size(); ++k) sizes[k] = regions[batch[k]].nodes.size();
+      const std::vector<Region_outcome> outcomes = solve_regions_on_processes(sizes, [&](std::size_t k) {
+        const Seam_strip& region = regions[batch[k]];
+        Region_solve solved = solve_with(problem, incidence, region.nodes, labels, solver, inner, stage, scratch.local());
+        Region_outcome o;
+        o.labels = std::move(solved.labels);
+        o.result = solved.result;
+        o.region_size = region.nodes.size();
+        return o;
       });
+      std::vector<Alpha_expansion_result> results(batch.size());
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        const Seam_strip& region = regions[batch[k]];
+        if (outcomes[k].labels.size() != region.nodes.size())
+          throw std::logic_error("tiled_solve: a region of " + std::to_string(region.nodes.size()) +
+                                 " nodes came back with " + std::to_string(outcomes[k].labels.size()) + " labels");
+        for (std::size_t i = 0; i < region.nodes.size(); ++i) next[region.nodes[i]] = outcomes[k].labels[i];
+        results[k] = outcomes[k].result;
+      }
       Tiled_solve_step step;
       step.name = name + " " + std::to_string(b + 1);
       step.regions = batch.size();

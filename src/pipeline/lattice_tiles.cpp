@@ -3,6 +3,7 @@
 #include <sml/lattice_tiles.h>
 
 #include <sml/error.h>
+#include <sml/internal/process_group.h>
 #include <sml/internal/tiled_labeling.h>
 
 #include <tbb/blocked_range.h>
@@ -101,12 +102,48 @@ std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const
   return make_tile_plan(std::move(cells), size);
 }
 
+namespace {
+
+/// The untiled solve: by process 0 of current_process_group(), its labels and
+/// result then sent to every process (one process: just the solve).
+Alpha_expansion_result solve_untiled_on_process_0(const Potts_problem& problem, std::vector<int>& labels,
+                                                  Solve_stage stage, const Potts_solver& solver,
+                                                  const Alpha_expansion_options& options)
+{
+  Process_group& group = current_process_group();
+  if (group.size() == 1) return solver.solve(problem, labels, options, stage);
+  Alpha_expansion_result r;
+  Message m;
+  if (group.rank() == 0) {
+    r = solver.solve(problem, labels, options, stage);
+    Message_writer w;
+    w.vector(labels).value(r.energy).value(r.initial_energy).vector(r.sweep_energies);
+    w.value(std::int32_t(r.sweeps)).value(std::int32_t(r.expansions)).value(std::int32_t(r.accepted_expansions));
+    w.value(r.seconds);
+    m = w.take();
+  }
+  group.broadcast(m, 0);
+  if (group.rank() == 0) return r;
+  Message_reader in(m);
+  labels = in.vector<int>();
+  r.energy = in.value<double>();
+  r.initial_energy = in.value<double>();
+  r.sweep_energies = in.vector<double>();
+  r.sweeps = in.value<std::int32_t>();
+  r.expansions = in.value<std::int32_t>();
+  r.accepted_expansions = in.value<std::int32_t>();
+  r.seconds = in.value<double>();
+  return r;
+}
+
+} // namespace
+
 Alpha_expansion_result solve_labeling_mrf(const Potts_problem& problem, std::vector<int>& labels, Solve_stage stage,
                                           const Potts_solver& solver, const Labeling_options& options,
                                           const std::optional<Tile_plan>& plan, Tiled_solve_report& tiling)
 {
   tiling = Tiled_solve_report();
-  if (!plan) return solver.solve(problem, labels, options.solver, stage);
+  if (!plan) return solve_untiled_on_process_0(problem, labels, stage, solver, options.solver);
   Tiling_options o = options.tiling;
   o.tile_size = plan->tile_size;
   return tiled_solve(problem, labels, *plan, o, solver, options.solver, stage, &tiling);

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The serial process group, the job balance and the message encoding (process_group.h).
+#include <sml/internal/process_group.h>
+#include <sml/internal/process_group_launch.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sml_process_group_test {
+
+namespace {
+
+using namespace sml::internal;
+
+TEST(Process_group, SerialGroupIsOneProcess)
+{
+  Serial_process_group g;
+  EXPECT_EQ(g.rank(), 0);
+  EXPECT_EQ(g.size(), 1);
+  Message m{1, 2, 3};
+  g.broadcast(m, 0);
+  EXPECT_EQ(m, (Message{1, 2, 3}));
+  EXPECT_EQ(g.all_gather(m), std::vector<Message>{m});
+  EXPECT_THROW(g.send(1, Message_tag::view_contribution, m), std::logic_error);
+  EXPECT_THROW(g.receive(1, Message_tag::view_contribution), std::logic_error);
+  EXPECT_THROW(g.broadcast(m, 1), std::logic_error);
+}
+
+TEST(Process_group, CurrentGroupIsSerialUnlessSet)
+{
+  // This test program is not started by mpirun: nothing joined, the serial group.
+  if (!started_by_mpi_launcher()) {
+    EXPECT_EQ(current_process_group().size(), 1);
+    EXPECT_EQ(current_process_group().engine(), "serial");
+  }
+  struct Fake final : Process_group
+  {
+    int rank() const override { return 2; }
+    int size() const override { return 3; }
+    std::string engine() const override { return "fake"; }
+    void send(int, Message_tag, const Message&) override {}
+    Message receive(int, Message_tag) override { return {}; }
+    void broadcast(Message&, int) override {}
+    std::vector<Message> all_gather(const Message& m) override { return {m, m, m}; }
+    void barrier() override {}
+  };
+  set_current_process_group(std::make_shared<Fake>());
+  EXPECT_EQ(current_process_group().rank(), 2);
+  EXPECT_EQ(current_process_group().engine(), "fake");
+  set_current_process_group(nullptr);
+  EXPECT_EQ(current_process_group().engine(), "serial");
+}
+
+TEST(Process_group, ViewOwnerIsTheViewModuloTheProcesses)
+{
+  EXPECT_EQ(view_owner(7, 1), 0);
+  EXPECT_EQ(view_owner(7, 0), 0);
+  EXPECT_EQ(view_owner(7, 4), 3);
+  EXPECT_EQ(view_owner(8, 4), 0);
+}
+
+TEST(Process_group, BalanceJobsGivesTheLargestToTheLeastLoaded)
+{
+  // Sizes 5 1 4 3 2 on 2 processes: 5 -> p0, 4 -> p1, 3 -> p1 (4 < 5), 2 -> p0 (5 < 7), 1 -> p0 (7 = 7: lower rank).
+  EXPECT_EQ(balance_jobs({5, 1, 4, 3, 2}, 2), (std::vector<int>{0, 0, 1, 1, 0}));
+  EXPECT_EQ(balance_jobs({5, 1, 4}, 1), (std::vector<int>{0, 0, 0}));
+  // Ties keep the index order; empty jobs still count as work, so they spread.
+  EXPECT_EQ(balance_jobs({0, 0, 0, 0}, 4), (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_TRUE(balance_jobs({}, 3).empty());
+}
+
+TEST(Process_group, MessagesReadBackWhatWasWritten)
+{
+  Message_writer w;
+  w.value(std::uint64_t(42)).vector(std::vector<double>{0.1, -2.5}).string("view_01").vector(std::vector<int>{});
+  const Message m = w.take();
+  Message_reader r(m);
+  EXPECT_EQ(r.value<std::uint64_t>(), 42u);
+  EXPECT_EQ(r.vector<double>(), (std::vector<double>{0.1, -2.5}));
+  EXPECT_EQ(r.string(), "view_01");
+  EXPECT_TRUE(r.vector<int>().empty());
+  EXPECT_TRUE(r.at_end());
+  EXPECT_THROW(r.value<std::uint8_t>(), std::runtime_error);
+  // A count larger than the bytes left is refused, not allocated.
+  Message_writer big;
+  big.value(std::uint64_t(1) << 60);
+  const Message lie = big.take();
+  Message_reader lr(lie);
+  EXPECT_THROW(lr.vector<double>(), std::runtime_error);
+}
+
+} // namespace
+
+} // namespace sml_process_group_test
