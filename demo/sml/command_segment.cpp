@@ -99,8 +99,7 @@ Run add_segment_command(CLI::App& app)
           const std::optional<Likelihood_image> scores = source.load(i, view, int(classes.size()));
           const double seconds = clock.lap();
           const std::filesystem::path file = staged.path(view.stem + ".npy");
-          std::error_code ec;
-          std::filesystem::create_directories(file.parent_path(), ec);
+          create_output_folders(file.parent_path());
           write_likelihood_npy(file, *scores);
           reports[i] = {{"name", view.name},
                         {"image", source.origin(i, view).string()},

@@ -147,6 +147,14 @@ std::size_t remove_abandoned_outputs(const std::filesystem::path& folder) noexce
 /// (std::_Exit). Returns how many staging folders were removed.
 std::size_t abandon_outputs_in_progress() noexcept;
 
+/// Creates the folder `path` and its missing parents (std::filesystem::create_directories)
+/// for outputs inside a staging folder. Once abandon_outputs_in_progress() has run it
+/// waits forever instead, as the creation of a temporary file does: a writer thread
+/// that is still running must not make anew the staging folder that the signal
+/// handler has just removed (it would stay behind as an unfinished set).
+/// \throws Output_error naming `path` when it cannot be created.
+void create_output_folders(const std::filesystem::path& path);
+
 /// Writes `bytes` to `path` atomically.
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes);
 

@@ -629,10 +629,12 @@ std::size_t abandon_outputs_in_progress() noexcept
   for (const std::string& tmp : reg.temporaries) ::unlink(tmp.c_str());
   reg.temporaries.clear();
   const std::size_t n = reg.staged.size();
-  // Other threads may still be writing: a writer that creates a folder in a
-  // staging folder (create_directories before its temporary file) would make it
-  // anew once removed. So each is first removed and replaced by a file, which
-  // such a creation fails on, then the file goes too, just before the end.
+  // Other threads may still be writing. sml's writers create their folders
+  // through create_output_folders(), which now waits on the mutex held above;
+  // a folder created by other code (create_directories before a temporary
+  // file) would make a staging folder anew once removed. So each is first
+  // removed and replaced by a file, which such a creation fails on while the
+  // records are discarded; then the file goes too.
   for (const auto& entry : reg.staged) {
     internal::remove_quietly(entry.second.staging);
     const int fd = ::open(entry.second.staging.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
@@ -641,6 +643,15 @@ std::size_t abandon_outputs_in_progress() noexcept
   for (const auto& entry : reg.staged) internal::discard_record(entry.second);
   reg.staged.clear();
   return n;
+}
+
+void create_output_folders(const std::filesystem::path& path)
+{
+  internal::Registry& reg = internal::registry();
+  std::lock_guard<std::mutex> guard(reg.mutex);  // waits forever once the process is abandoned
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec) throw Output_error(path.string() + ": cannot be created: " + ec.message());
 }
 
 void write_file_atomically(const std::filesystem::path& path, const std::string& bytes)

@@ -84,11 +84,7 @@ Evaluation evaluate_labels(const Scene& scene, const Visibility_context& visibil
   if (!scene.gt_faces.empty()) check_gt_faces(scene, num_faces);
 
   const bool write_images = !options.out_dir.empty() && options.write_view_images;
-  if (!options.out_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(options.out_dir, ec);
-    if (ec) throw Output_error(options.out_dir.string() + ": cannot be created: " + ec.message());
-  }
+  if (!options.out_dir.empty()) create_output_folders(options.out_dir);
 
   std::vector<std::array<std::uint8_t, 3>> colours;
   for (const Class_info& c : scene.classes) colours.push_back(c.rgb);

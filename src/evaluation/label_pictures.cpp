@@ -95,9 +95,7 @@ void draw_view_overlay(const Likelihood_image& likelihoods, const Face_id_buffer
 
 void write_picture_png(const std::filesystem::path& path, const cv::Mat& picture)
 {
-  std::error_code ec;
-  if (!path.parent_path().empty()) std::filesystem::create_directories(path.parent_path(), ec);
-  if (ec) throw Output_error(path.parent_path().string() + ": cannot be created: " + ec.message());
+  if (!path.parent_path().empty()) create_output_folders(path.parent_path());
   write_through_temporary(path, [&](const std::filesystem::path& tmp) {
     try {
       // The pictures are flat colour regions: zlib's run-length strategy is

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/colmap_cameras.h"
 
+#include <sml/atomic_file.h>
 #include <sml/error.h>
 
 #include <algorithm>
@@ -13,9 +14,7 @@ namespace internal {
 
 void make_sparse_dir(const std::filesystem::path& sparse_dir)
 {
-  std::error_code ec;
-  std::filesystem::create_directories(sparse_dir, ec);
-  if (ec) throw Output_error(sparse_dir.string() + ": cannot be created: " + ec.message());
+  create_output_folders(sparse_dir);
 }
 
 std::map<int, const Camera*> distinct_cameras(const std::vector<View>& views, const char* who)

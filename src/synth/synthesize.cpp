@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <sml/synth/synthesize.h>
 
+#include <sml/atomic_file.h>
 #include <sml/error.h>
 #include <sml/internal/stopwatch.h>
 #include <sml/io/likelihood_io.h>
@@ -282,11 +283,7 @@ Synth_summary synthesize_scene(const Synth_options& options, const std::filesyst
   Synth_summary summary;
   Synthetic_scene scene = make_scene(options, &summary.seconds);
 
-  std::error_code ec;
-  for (const char* sub : {"", "sparse", "likelihoods", "gt"}) {
-    std::filesystem::create_directories(folder / sub, ec);
-    if (ec) throw Output_error((folder / sub).string() + ": cannot create the folder: " + ec.message());
-  }
+  for (const char* sub : {"", "sparse", "likelihoods", "gt"}) create_output_folders(folder / sub);
   for (View& v : scene.views) {
     v.likelihood_path = folder / "likelihoods" / (v.stem + ".npy");
     v.gt_path = folder / "gt" / (v.stem + ".png");

@@ -310,6 +310,52 @@ TEST_F(Staged_output_folder_test, AbandonRemovesThisProcesssStagingAndTemporarie
   EXPECT_EQ(read_file(out() / "labels.txt"), "A labels");
 }
 
+// The race behind a rare leftover set after SIGTERM (run A's overlays/): a writer
+// thread still running after the signal handler removed the staging folder made
+// it anew with create_directories(staging/overlays). create_output_folders()
+// waits forever once the process is abandoned, so nothing comes back.
+TEST_F(Staged_output_folder_test, AfterAbandonAWriterCannotMakeTheStagingFolderAnew)
+{
+  commit_set(out(), {{"labels.txt", "A labels"}});
+  const std::set<std::string> before = entries(out());
+  int pipe_fds[2];
+  ASSERT_EQ(::pipe(pipe_fds), 0);
+  const pid_t child = in_child([&] {
+    sml::Staged_output_folder staged(out());
+    write_file(staged.path("labels.txt"), "B labels");
+    const fs::path overlays = staged.path("overlays");
+    sml::abandon_outputs_in_progress();
+    // What a writer thread does next: make its folder, then its file.
+    std::thread writer([&] {
+      try {
+        sml::create_output_folders(overlays);
+      } catch (...) {
+      }
+      const char done = 'w';
+      ssize_t ignored = ::write(pipe_fds[1], &done, 1);  // never reached when it waits
+      (void)ignored;
+    });
+    writer.detach();
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    const char done = 'e';
+    ssize_t ignored = ::write(pipe_fds[1], &done, 1);
+    (void)ignored;
+    ::_exit(0);
+  });
+  ::close(pipe_fds[1]);
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  std::string seen;
+  char c;
+  while (::read(pipe_fds[0], &c, 1) == 1) seen += c;
+  ::close(pipe_fds[0]);
+  EXPECT_EQ(seen, "e") << "the writer went on after the abandon";
+  EXPECT_EQ(entries(out()), before);
+  EXPECT_EQ(set_folders(out()).size(), 1u);
+  EXPECT_EQ(read_file(out() / "labels.txt"), "A labels");
+}
+
 // The property the layout exists for, under SIGKILL at many points: a child
 // commits sets A and B in turn as fast as it can (A: labels.txt, report.json,
 // views/, a0..a5; B: labels.txt, report.json, extra.txt, b0..b5: six links made
