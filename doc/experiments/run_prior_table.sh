@@ -43,6 +43,12 @@ METHODS=(
   "robust|--prior robust"
   "oracle|--prior local --normalization per-class --histograms-from gt"
   "oracle_per_cell|--prior local --normalization per-cell --histograms-from gt"
+  # issue 13's candidates (doc/results.md, "Issue 13: candidate priors") and their combinations
+  "rounds5|--prior local --normalization per-cell --prior-rounds 5"
+  "local_gravity|--prior local_gravity"
+  "local_gravity_rounds5|--prior local_gravity --prior-rounds 5"
+  "local_gravity_rounds5_freq2|--prior local_gravity --prior-rounds 5 --frequency-weight 2"
+  "robust_rounds5|--prior robust --prior-rounds 5"
 )
 # Candidates run with ${CANDIDATE_BUILD_DIR}/demo/sml; same format as METHODS, e.g.
 #   CANDIDATES=("reestimate_3|--prior local --reestimate 3")

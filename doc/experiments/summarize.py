@@ -54,11 +54,19 @@ METHOD_LABEL = {
     "gravity_mu2_02": "diagnosis: gravity with mu2 0.2, mu3 1.0",
     "local_per_cell_mu2_1": "diagnosis: local per-cell with mu2 1.0, mu3 1.0",
     "robust": "robust (confidence-weighted local)",
+    "rounds5": "candidate: local per-cell, 5 rounds (`--prior-rounds 5`)",
+    "local_gravity": "candidate: local_gravity",
+    "local_gravity_rounds5": "candidate: local_gravity, 5 rounds",
+    "local_gravity_rounds5_freq2": "candidate: local_gravity, 5 rounds, frequency x2",
+    "robust_rounds5": "candidate: robust, 5 rounds",
 }
 # The rows of the prior table (run_prior_table.sh) in this order; any other method found in the runs
 # (a candidate) follows them, sorted by name, and is compared with the default like every row.
-PRIOR_TABLE_ORDER = ["argmax", "none", "local", "local_per_cell", "gravity", "global", "robust", "oracle",
-                     "oracle_per_cell"]
+PRIOR_TABLE_ORDER = ["argmax", "none", "local", "local_per_cell", "gravity", "global", "robust", "rounds5",
+                     "local_gravity", "local_gravity_rounds5", "local_gravity_rounds5_freq2", "robust_rounds5",
+                     "oracle", "oracle_per_cell"]
+# The priors a candidate default must beat (issue 13's criterion): the shipped ones, not the oracles or argmax.
+SHIPPED_PRIORS = ["none", "local", "local_per_cell", "gravity", "global", "robust"]
 
 
 def load_runs(root):
@@ -517,11 +525,13 @@ def prior_table(args):
     # on the seed means and on at least two thirds of the seeds, on every preset and difficulty but failure;
     # on failure not below global.
     priors = [m for m in methods if not m.startswith("oracle") and m != "argmax"]
+    shipped = [m for m in SHIPPED_PRIORS if m in methods]
     md.append("### Issue 13's criterion for a default\n")
-    md.append("For each prior X: the cells (preset, difficulty) where X does not beat every other prior by at least "
+    md.append("For each prior X (shipped or candidate): the cells (preset, difficulty) where X does not beat every other "
+              "shipped prior by at least "
               "0.01 mean IoU on the seed means and on at least two thirds of the seeds (failure: where X is below "
               "global on the seed mean); in brackets each prior Y that X does not beat so, with the mean of X - Y (a value "
-              "above +0.01 fails on the seeds). Other priors: " + ", ".join(f"`{m}`" for m in priors) + ".\n")
+              "above +0.01 fails on the seeds). Shipped priors: " + ", ".join(f"`{m}`" for m in shipped) + ".\n")
     md.append("| prior | cells that fail | cells | meets it |")
     md.append("|---|---|---|---|")
     for x in priors:
@@ -538,7 +548,7 @@ def prior_table(args):
                         fails.append(f"{p}/{lv} (below global)")
                     continue
                 worst = []
-                for y in priors:
+                for y in shipped:
                     iy = iou(p, lv, y)
                     if y == x or not iy:
                         continue

@@ -18,7 +18,7 @@ labeling from files gives the labels `sml label --images` gives (test
 Segment_command.label_with_the_network_equals_segment_then_label_*).
 
   tools/real_scene/real_scene_table.py --sml build/demo/sml --scene SCENE --out DIR \
-      [--up X Y Z] [--folds 3] [--methods argmax,none,local,gravity,global,robust]
+      [--up X Y Z] [--folds 3] [--methods argmax,none,local,gravity,global,robust,...]
 
 Needs numpy, PIL, and COLMAP's `colmap model_converter` when SCENE/sparse is binary.
 """
@@ -40,6 +40,11 @@ METHODS = {
     "gravity": ["--prior", "gravity"],
     "global": ["--prior", "global"],
     "robust": ["--prior", "robust"],
+    # issue 13's candidates (doc/results.md, "The prior table")
+    "rounds5": ["--prior", "local", "--prior-rounds", "5"],
+    "local_gravity": ["--prior", "local_gravity"],
+    "local_gravity_rounds5": ["--prior", "local_gravity", "--prior-rounds", "5"],
+    "robust_rounds5": ["--prior", "robust", "--prior-rounds", "5"],
 }
 
 
