@@ -28,13 +28,6 @@ inline const Option_words<Histogram_normalization>& words(Histogram_normalizatio
                                                        {Histogram_normalization::per_cell, "per-cell"}};
   return w;
 }
-inline const Option_words<Histogram_counting>& words(Histogram_counting)
-{
-  static const Option_words<Histogram_counting> w{{Histogram_counting::hard, "hard"},
-                                                  {Histogram_counting::posterior, "posterior"},
-                                                  {Histogram_counting::conditional, "conditional"}};
-  return w;
-}
 inline const Option_words<Histogram_source>& words(Histogram_source)
 {
   static const Option_words<Histogram_source> w{{Histogram_source::coarse, "coarse"},

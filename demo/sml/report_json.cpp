@@ -56,7 +56,6 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
                 {"normalization", word(o.local.normalization)},
                 {"frequency_weight", o.local.frequency_weight},
                 {"orientation_weight", o.local.orientation_weight},
-                {"counting", word(o.local.counting)},
                 {"epsilon", o.local.epsilon}};
   j["prior_rounds"] = o.prior_rounds;
   j["prior_rounds_settle"] = o.prior_rounds_settle;

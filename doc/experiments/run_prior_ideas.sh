@@ -35,8 +35,8 @@ METHODS=(
   "orient0.5|--prior local --orientation-weight 0.5"
   "orient2|--prior local --orientation-weight 2"
   "freq_only|--prior local --orientation-weight 0"
-  "soft_posterior|--prior local --histogram-counting posterior"
-  "soft_conditional|--prior local --histogram-counting conditional"
+  # soft_posterior / soft_conditional (--histogram-counting posterior|conditional): measured worse on
+  # every seed and removed from the program (doc/results.md); their rows in prior_ideas.csv are the record.
   "local_gravity|--prior local_gravity"
 )
 # -----------------------------------------------------------------------------------------

@@ -24,21 +24,8 @@ Prior_entry local_prior_entry()
       }
       Local_prior_options local = in.options.local;
       if (!local.frame) local.frame = prior_frame(in);  // the scene's frame, not the file's axes
-      if (labels == &in.ground_truth || local.counting == Histogram_counting::hard) {
-        std::vector<float> costs = local_normal_prior(in.geometry.normals, in.geometry.centroids, *labels,
-                                                      in.num_classes(), local, &report.local);
-        report.histogram_seconds = report.local.histogram_seconds;
-        return costs;
-      }
-      // Soft statistics (issue 13): every class gets the facet's weight for it.
-      const std::vector<float> weights =
-        local.counting == Histogram_counting::posterior
-          ? posterior_class_weights(in.data_costs, in.num_classes())
-          : conditional_class_weights(in.data_costs, in.coarse_labels, in.geometry.adjacency, in.num_classes(),
-                                      in.options.coarse_smoothness);
-      const Local_normal_histograms h = build_soft_local_normal_histograms(
-        in.geometry.normals, in.geometry.centroids, weights, in.num_classes(), local, &report.local);
-      std::vector<float> costs = local_normal_costs(h, local);
+      std::vector<float> costs = local_normal_prior(in.geometry.normals, in.geometry.centroids, *labels,
+                                                    in.num_classes(), local, &report.local);
       report.histogram_seconds = report.local.histogram_seconds;
       return costs;
     },

@@ -49,22 +49,6 @@ enum class Histogram_normalization {
   per_cell
 };
 
-/// What a facet adds to the histograms of the local prior (issue 13).
-enum class Histogram_counting {
-  /// 1 to its coarse label's histograms (the paper).
-  hard,
-  /// To every class, its data-term posterior: the per-face softmax of
-  /// -E_data (needs the data costs; the coarse labeling is not read).
-  posterior,
-  /// To every class l, the conditional probability of l at the facet under the
-  /// coarse MRF with its neighbours' coarse labels fixed: the softmax over l of
-  /// -(E_data(f, l) + s * #{neighbours g : coarse(g) != l}), s the coarse
-  /// smoothness. A soft version of the coarse labeling: it is the coarse label
-  /// where the data and the neighbours agree and shares the weight where they
-  /// do not.
-  conditional
-};
-
 /// Options of the local prior. The defaults are starting points to be
 /// confirmed by the cell-size sweep and the ablation of doc/results.md.
 struct Local_prior_options
@@ -99,8 +83,6 @@ struct Local_prior_options
   double frequency_weight = 1.0;
   /// See frequency_weight; 0 leaves the frequency part alone.
   double orientation_weight = 1.0;
-  /// What a facet adds to the histograms; `hard` (the default): 1 to its label's.
-  Histogram_counting counting = Histogram_counting::hard;
   /// Floor of the probability: a class absent from the cell, or a bin never
   /// seen, costs -log(eps) (6.9 for the default 1e-3). It bounds what one
   /// unseen orientation can cost against the data term, whose own floor is of
@@ -198,32 +180,6 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
                                                       const Local_prior_options& options,
                                                       const std::vector<double>& face_weights = {},
                                                       Local_prior_stats* stats = nullptr);
-
-/// The histograms of soft statistics (Histogram_counting): the lattice and
-/// bins of `build_local_normal_histograms`, but face f adds
-/// `class_weights[f * num_classes + l]` to the histograms of every class l
-/// (weights rounded to fixed point, 2^-31 of 1, so the sums are exact and do
-/// not depend on the threads).
-/// \param class_weights row-major faces x classes, finite, in [0, 1]
-/// \throws std::invalid_argument on sizes that differ, a weight out of range,
-///         or the errors of `build_local_normal_histograms`
-Local_normal_histograms build_soft_local_normal_histograms(const std::vector<Eigen::Vector3d>& normals,
-                                                           const std::vector<Eigen::Vector3d>& centroids,
-                                                           const std::vector<float>& class_weights, int num_classes,
-                                                           const Local_prior_options& options,
-                                                           Local_prior_stats* stats = nullptr);
-
-/// Histogram_counting::posterior: per face, the softmax of -data_costs over
-/// the classes (row-major faces x classes in, the same out; rows sum to 1).
-std::vector<float> posterior_class_weights(const std::vector<float>& data_costs, int num_classes);
-
-/// Histogram_counting::conditional: per face f, the softmax over l of
-/// -(data_costs(f, l) + smoothness * #{edges (f, g) : labels[g] != l}).
-/// \param adjacency one pair of faces per interior edge (self-pairs ignored)
-/// \throws std::invalid_argument on sizes that differ or a label out of range
-std::vector<float> conditional_class_weights(const std::vector<float>& data_costs, const std::vector<int>& labels,
-                                             const std::vector<std::array<std::uint32_t, 2>>& adjacency,
-                                             int num_classes, double smoothness);
 
 /// The cost table of E_norm for the faces the histograms were built from.
 /// \param histograms the output of `build_local_normal_histograms`
