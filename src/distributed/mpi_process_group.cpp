@@ -7,10 +7,12 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace sml::internal {
 
@@ -28,6 +30,22 @@ void check(int code, const char* what)
   throw std::runtime_error(std::string("MPI: ") + what + " failed: " + std::string(text, std::size_t(length)));
 }
 
+/// Waits for `request` without spinning: MPI_Test, then sleeps from 50 us
+/// growing to 2 ms. OpenMPI's blocking calls poll at full speed, so a process
+/// waiting for another (in a broadcast while process 0 solves, say) would take
+/// a core from the processes working beside it on the same machine.
+void wait_politely(MPI_Request& request, const char* what)
+{
+  std::chrono::microseconds pause(50);
+  for (;;) {
+    int done = 0;
+    check(MPI_Test(&request, &done, MPI_STATUS_IGNORE), what);
+    if (done) return;
+    std::this_thread::sleep_for(pause);
+    pause = std::min(pause * 2, std::chrono::microseconds(2000));
+  }
+}
+
 class Mpi_world_group final : public Process_group
 {
 public:
@@ -43,22 +61,27 @@ public:
   void send(int to, Message_tag tag, const Message& message) override
   {
     const std::uint64_t n = message.size();
-    check(MPI_Send(&n, 1, MPI_UINT64_T, to, int(tag), MPI_COMM_WORLD), "MPI_Send");
+    MPI_Request request;
+    check(MPI_Isend(&n, 1, MPI_UINT64_T, to, int(tag), MPI_COMM_WORLD, &request), "MPI_Isend");
+    wait_politely(request, "MPI_Isend");
     for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
       const int count = int(std::min(piece_bytes, message.size() - at));
-      check(MPI_Send(message.data() + at, count, MPI_BYTE, to, int(tag), MPI_COMM_WORLD), "MPI_Send");
+      check(MPI_Isend(message.data() + at, count, MPI_BYTE, to, int(tag), MPI_COMM_WORLD, &request), "MPI_Isend");
+      wait_politely(request, "MPI_Isend");
     }
   }
 
   Message receive(int from, Message_tag tag) override
   {
     std::uint64_t n = 0;
-    check(MPI_Recv(&n, 1, MPI_UINT64_T, from, int(tag), MPI_COMM_WORLD, MPI_STATUS_IGNORE), "MPI_Recv");
+    MPI_Request request;
+    check(MPI_Irecv(&n, 1, MPI_UINT64_T, from, int(tag), MPI_COMM_WORLD, &request), "MPI_Irecv");
+    wait_politely(request, "MPI_Irecv");
     Message message(n);
     for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
       const int count = int(std::min(piece_bytes, message.size() - at));
-      check(MPI_Recv(message.data() + at, count, MPI_BYTE, from, int(tag), MPI_COMM_WORLD, MPI_STATUS_IGNORE),
-            "MPI_Recv");
+      check(MPI_Irecv(message.data() + at, count, MPI_BYTE, from, int(tag), MPI_COMM_WORLD, &request), "MPI_Irecv");
+      wait_politely(request, "MPI_Irecv");
     }
     return message;
   }
@@ -66,11 +89,14 @@ public:
   void broadcast(Message& message, int root) override
   {
     std::uint64_t n = message.size();
-    check(MPI_Bcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD), "MPI_Bcast");
+    MPI_Request request;
+    check(MPI_Ibcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+    wait_politely(request, "MPI_Ibcast");
     message.resize(n);
     for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
       const int count = int(std::min(piece_bytes, message.size() - at));
-      check(MPI_Bcast(message.data() + at, count, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+      check(MPI_Ibcast(message.data() + at, count, MPI_BYTE, root, MPI_COMM_WORLD, &request), "MPI_Ibcast");
+      wait_politely(request, "MPI_Ibcast");
     }
   }
 
@@ -84,7 +110,12 @@ public:
     return all;
   }
 
-  void barrier() override { check(MPI_Barrier(MPI_COMM_WORLD), "MPI_Barrier"); }
+  void barrier() override
+  {
+    MPI_Request request;
+    check(MPI_Ibarrier(MPI_COMM_WORLD, &request), "MPI_Ibarrier");
+    wait_politely(request, "MPI_Ibarrier");
+  }
 
 private:
   int m_rank = 0, m_size = 1;
