@@ -195,6 +195,8 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{prior}
 ///     \cgalParamType{`sml::Prior`: a name of priors/prior_registry.h, a `Prior_kind`, or `custom_prior()`}
+///     \cgalParamDescription{the built-in names: `"local"`, `"none"`, `"gravity"`, `"global"`, `"robust"`,
+///       `"local_gravity"` (local plus twice gravity's cost, by name only: `Prior("local_gravity")`); doc/manual.md}
 ///     \cgalParamDefault{`"local"`, the paper's}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{mu1, mu2, mu3}
@@ -219,6 +221,22 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{local_epsilon}
 ///     \cgalParamType{`double`} \cgalParamDescription{floor of the local prior's probability} \cgalParamDefault{1e-3}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{frequency_weight, orientation_weight}
+///     \cgalParamType{`double`, finite and >= 0}
+///     \cgalParamDescription{the local prior's per-cell cost as \f$W_f(-\log p(l \mid cell)) + W_o(-\log p(az \mid l,
+///       cell) - \log p(inc \mid l, cell))\f$ (`Local_prior_options::frequency_weight`, `orientation_weight`;
+///       per-class has no frequency part); `sml label --frequency-weight`, `--orientation-weight`}
+///     \cgalParamDefault{1, 1: the paper's joint \f$p(n, l \mid cell)\f$}
+///   \cgalParamNEnd
+///   \cgalParamNBegin{prior_rounds, prior_rounds_settle}
+///     \cgalParamType{`int` in [1, 1000], `double` in [0, 1]}
+///     \cgalParamDescription{re-estimation: after the fine solve, the prior again from its labels and the fine
+///       solve again, at most `prior_rounds` solves, stopping after a round that changes fewer than
+///       `prior_rounds_settle` of the faces; only for priors that read the coarse labeling (the others solve
+///       once); the report's `rounds` gives each round (`Labeling_options::prior_rounds`); `sml label
+///       --prior-rounds`, `--prior-rounds-settle`}
+///     \cgalParamDefault{1 (the paper's single fine solve), 0.001}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{robust_confidence_exponent, robust_require_agreement, robust_pseudo_count, robust_multiscale}
 ///     \cgalParamDescription{the robust prior's knobs (robust_normal_prior.h)} \cgalParamDefault{2, false, 20, true}

@@ -42,6 +42,10 @@ namespace sml {
   X(inclination_bins, int, local.inclination_bins, "inclination bins of the local histograms (default 8)")       \
   X(histogram_normalization, Histogram_normalization, local.normalization, "per_cell (default) or per_class")    \
   X(local_epsilon, double, local.epsilon, "floor of the local prior's probability (default 1e-3)")                \
+  X(frequency_weight, double, local.frequency_weight, "local prior: weight of -log p(l|cell) (default 1)")      \
+  X(orientation_weight, double, local.orientation_weight, "local prior: weight of the orientation part (1)")   \
+  X(prior_rounds, int, prior_rounds, "fine solves at most, the prior again from each one's labels (default 1)")  \
+  X(prior_rounds_settle, double, prior_rounds_settle, "stop when a round changes fewer faces (default 0.001)")  \
   X(robust_confidence_exponent, double, robust.confidence_exponent, "robust prior: margin exponent (default 2)") \
   X(robust_require_agreement, bool, robust.require_agreement, "robust prior: coarse = data argmin only (false)")  \
   X(robust_pseudo_count, double, robust.pseudo_count, "robust prior: shrinkage in facets (default 20)")           \

@@ -389,6 +389,10 @@ py::dict default_labeling_keywords()
   d["azimuth_bins"] = o.local.azimuth_bins;
   d["inclination_bins"] = o.local.inclination_bins;
   d["normalization"] = cli::word(o.local.normalization);
+  d["frequency_weight"] = o.local.frequency_weight;
+  d["orientation_weight"] = o.local.orientation_weight;
+  d["prior_rounds"] = o.prior_rounds;
+  d["prior_rounds_settle"] = o.prior_rounds_settle;
   d["histograms_from"] = cli::word(o.histograms_from);
   d["orientation"] = py::none();
   d["up"] = py::make_tuple(o.up.x(), o.up.y(), o.up.z());
@@ -448,6 +452,10 @@ py::object apply_labeling_keywords(Labeling_options& o, py::dict keywords, int& 
     else if (key == "azimuth_bins") o.local.azimuth_bins = int_keyword(value, key, 1, 4096);
     else if (key == "inclination_bins") o.local.inclination_bins = int_keyword(value, key, 1, 4096);
     else if (key == "normalization") o.local.normalization = enum_keyword(value, o.local.normalization, key);
+    else if (key == "frequency_weight") o.local.frequency_weight = number_keyword(value, key, 0.0, 1e12);
+    else if (key == "orientation_weight") o.local.orientation_weight = number_keyword(value, key, 0.0, 1e12);
+    else if (key == "prior_rounds") o.prior_rounds = int_keyword(value, key, 1, 1000);
+    else if (key == "prior_rounds_settle") o.prior_rounds_settle = number_keyword(value, key, 0.0, 1.0);
     else if (key == "histograms_from") o.histograms_from = enum_keyword(value, o.histograms_from, key);
     else if (key == "orientation") {
       if (value.is_none()) continue;

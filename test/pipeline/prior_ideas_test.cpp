@@ -1,15 +1,17 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Issue 13, the candidate priors: re-estimation rounds (Labeling_options::prior_rounds), the
 // frequency and orientation parts of the per-cell local prior with their own weights
-// (Local_prior_options::frequency_weight, orientation_weight), soft statistics
-// (Local_prior_options::counting) and the local_gravity prior. Each is checked against what it
-// says it does, its defaults against a run without it, and its bad values against the library's
-// and the program's errors (exit 2). Needs the program built first (add_dependencies(test_pipeline
-// sml_program)).
+// (Local_prior_options::frequency_weight, orientation_weight) and the local_gravity prior (soft
+// statistics, measured worse, were removed: the program refuses their option). Each is checked
+// against what it says it does, its defaults against a run without it, and its bad values against
+// the library's and the program's errors (exit 2). Needs the program built first
+// (add_dependencies(test_pipeline sml_program)).
 #include "io/io_test_util.h"
 #include "sml_program_runner.h"
 
+#include <sml/data_term.h>
 #include <sml/error.h>
+#include <sml/face_graph_labeling.h>
 #include <sml/io/scene_io.h>
 #include <sml/label_faces.h>
 #include <sml/priors/gravity_prior.h>
@@ -286,99 +288,6 @@ TEST_F(Prior_ideas, bad_part_weights_are_option_errors)
     }
 }
 
-// ---- soft statistics -----------------------------------------------------------------------
-
-TEST_F(Prior_ideas, soft_histograms_of_one_hot_weights_are_the_hard_ones)
-{
-  const int C = 3;
-  const Random_faces faces(30000, C, 11);
-  sml::Local_prior_options o;
-  o.cell_fraction = 0.3;
-  std::vector<float> one_hot(faces.labels.size() * C, 0.f);
-  for (std::size_t f = 0; f < faces.labels.size(); ++f) one_hot[f * C + std::size_t(faces.labels[f])] = 1.f;
-  const sml::Local_normal_histograms hard =
-    sml::build_local_normal_histograms(faces.normals, faces.centroids, faces.labels, C, o);
-  const sml::Local_normal_histograms soft =
-    sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, one_hot, C, o);
-  ASSERT_EQ(soft.counts.size(), hard.counts.size());
-  for (std::size_t i = 0; i < hard.counts.size(); ++i) ASSERT_EQ(soft.counts[i], hard.counts[i] << 31) << i;
-  EXPECT_EQ(soft.face_cell, hard.face_cell);
-  // Half the weight on a second class: that class's counts are half as large, exactly, on any thread count.
-  std::vector<float> halves = one_hot;
-  for (std::size_t f = 0; f < faces.labels.size(); ++f) {
-    halves[f * C + std::size_t(faces.labels[f])] = 0.5f;
-    halves[f * C + std::size_t((faces.labels[f] + 1) % C)] = 0.5f;
-  }
-  const sml::Local_normal_histograms h2 =
-    sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, halves, C, o);
-  tbb::task_arena one(1);
-  one.execute([&] {
-    EXPECT_EQ(sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, halves, C, o).counts, h2.counts);
-  });
-  std::uint64_t total = 0;
-  for (const std::uint64_t c : h2.counts) total += c;
-  std::uint64_t hard_total = 0;
-  for (const std::uint64_t c : hard.counts) hard_total += c;
-  EXPECT_EQ(total, hard_total << 31);  // each face still adds 1 in all
-  // Weights out of [0, 1] or of the wrong size are refused.
-  std::vector<float> bad = one_hot;
-  bad[5] = 1.5f;
-  EXPECT_THROW(sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, bad, C, o),
-               std::invalid_argument);
-  bad[5] = std::nanf("");
-  EXPECT_THROW(sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, bad, C, o),
-               std::invalid_argument);
-  bad.pop_back();
-  EXPECT_THROW(sml::build_soft_local_normal_histograms(faces.normals, faces.centroids, bad, C, o),
-               std::invalid_argument);
-}
-
-TEST_F(Prior_ideas, class_weights_are_the_softmaxes_they_say)
-{
-  // Four faces in a path 0-1-2-3, three classes.
-  const std::vector<float> costs = {0.f, 1.f, 2.f,  3.f, 0.f, 0.f,  0.5f, 0.5f, 0.5f,  9.f, 9.f, 0.f};
-  const std::vector<float> p = sml::posterior_class_weights(costs, 3);
-  for (std::size_t f = 0; f < 4; ++f) {
-    double z = 0;
-    for (int l = 0; l < 3; ++l) z += std::exp(-double(costs[f * 3 + l]));
-    for (int l = 0; l < 3; ++l) EXPECT_NEAR(p[f * 3 + l], std::exp(-double(costs[f * 3 + l])) / z, 1e-6);
-  }
-  const std::vector<int> labels = {0, 1, 1, 2};
-  const std::vector<std::array<std::uint32_t, 2>> edges = {{{0, 1}}, {{1, 2}}, {{2, 3}}, {{3, 3}}};
-  const double s = 0.7;
-  const std::vector<float> q = sml::conditional_class_weights(costs, labels, edges, 3, s);
-  const std::vector<std::vector<int>> neighbours = {{1}, {0, 2}, {1, 3}, {2}};  // the self-pair counts nothing
-  for (std::size_t f = 0; f < 4; ++f) {
-    double e[3], z = 0;
-    for (int l = 0; l < 3; ++l) {
-      e[l] = costs[f * 3 + l];
-      for (const int g : neighbours[f]) e[l] += labels[std::size_t(g)] != l ? s : 0.0;
-      z += std::exp(-e[l]);
-    }
-    for (int l = 0; l < 3; ++l) EXPECT_NEAR(q[f * 3 + l], std::exp(-e[l]) / z, 1e-6) << f << " " << l;
-  }
-  EXPECT_THROW(sml::conditional_class_weights(costs, {0, 1, 3, 0}, edges, 3, s), std::invalid_argument);
-  EXPECT_THROW(sml::conditional_class_weights(costs, labels, {{{0, 7}}}, 3, s), std::invalid_argument);
-  EXPECT_THROW(sml::posterior_class_weights({1.f, 2.f}, 3), std::invalid_argument);
-}
-
-TEST_F(Prior_ideas, soft_counting_changes_the_prior_and_stays_deterministic)
-{
-  for (const auto counting : {sml::Histogram_counting::posterior, sml::Histogram_counting::conditional}) {
-    sml::Labeling_options o;
-    o.local.counting = counting;
-    const sml::Scene_labeling r = sml::label_scene(data->scene, o);
-    EXPECT_NE(r.report.total_energy, data->base.report.total_energy);
-    tbb::task_arena one(1);
-    one.execute([&] { EXPECT_EQ(sml::label_scene(data->scene, o).labels, r.labels); });
-  }
-  // The oracle reads the ground truth, whatever the counting.
-  sml::Labeling_options hard, soft;
-  hard.histograms_from = soft.histograms_from = sml::Histogram_source::ground_truth;
-  soft.local.counting = sml::Histogram_counting::conditional;
-  EXPECT_EQ(sml::label_scene(data->scene, soft).labels, sml::label_scene(data->scene, hard).labels);
-}
-
 // ---- local_gravity -------------------------------------------------------------------------
 
 TEST_F(Prior_ideas, local_gravity_is_local_plus_twice_gravity)
@@ -416,7 +325,7 @@ TEST_F(Prior_ideas, program_options_report_and_bad_values)
   const fs::path plain = data->dir / "plain", rounds = data->dir / "rounds", explicit_defaults = data->dir / "defaults";
   ASSERT_EQ(run_sml("label --scene " + quoted(scene) + " --out " + quoted(plain), data->dir).exit_code, 0);
   ASSERT_EQ(run_sml("label --scene " + quoted(scene) + " --out " + quoted(explicit_defaults) +
-                      " --prior-rounds 1 --frequency-weight 1 --orientation-weight 1 --histogram-counting hard",
+                      " --prior-rounds 1 --frequency-weight 1 --orientation-weight 1",
                     data->dir)
               .exit_code,
             0);
@@ -442,7 +351,8 @@ TEST_F(Prior_ideas, program_options_report_and_bad_values)
                        Bad{"--prior-rounds-settle 2", "--prior-rounds-settle"},
                        Bad{"--frequency-weight -1", "--frequency-weight"},
                        Bad{"--orientation-weight nan", "--orientation-weight"},
-                       Bad{"--histogram-counting soft", "--histogram-counting"}}) {
+                       // soft statistics were removed (doc/results.md): the option is unknown
+                       Bad{"--histogram-counting hard", "--histogram-counting"}}) {
     const fs::path out = data->dir / "bad";
     const sml_test::Run_result bad =
       run_sml("label --scene " + quoted(scene) + " --out " + quoted(out) + " " + b.option, data->dir);
@@ -450,6 +360,76 @@ TEST_F(Prior_ideas, program_options_report_and_bad_values)
     EXPECT_NE(bad.output.find(b.named), std::string::npos) << bad.output;
     EXPECT_FALSE(fs::exists(out / "labels.txt")) << b.option;
   }
+}
+
+// ---- the named parameters of the property-map API ----------------------------------------
+
+struct Face_graph_run
+{
+  std::vector<int> labels;
+  std::size_t rounds = 0;
+};
+
+/// label_faces on a copy of the suite's mesh with the named parameters `np`.
+template <typename NamedParameters>
+Face_graph_run label_faces_with(const NamedParameters& np)
+{
+  sml::Mesh mesh = data->scene.mesh;
+  auto map = mesh.add_property_map<sml::face_descriptor, int>("f:prior_ideas_label", -1).first;
+  const sml::Labeling_report report = sml::label_faces(mesh, data->scene.views, data->scene.classes, map, np);
+  Face_graph_run run;
+  run.rounds = report.rounds.size();
+  run.labels.resize(mesh.number_of_faces());
+  for (const sml::face_descriptor f : mesh.faces()) run.labels[f.idx()] = map[f];
+  return run;
+}
+
+/// The program's labels.txt on the suite's scene with `flags`.
+std::vector<int> program_labels(const std::string& name, const std::string& flags)
+{
+  const fs::path out = data->dir / name;
+  const sml_test::Run_result r =
+    run_sml("-q label --scene " + quoted(data->dir / "scene") + " --out " + quoted(out) + " " + flags, data->dir);
+  EXPECT_EQ(r.exit_code, 0) << flags << ": " << r.output;
+  return r.exit_code == 0 ? sml::read_face_labels(out / "labels.txt", 0) : std::vector<int>();
+}
+
+TEST_F(Prior_ideas, named_parameters_give_the_programs_labels)
+{
+  namespace np = sml::parameters;
+  const std::vector<int> plain = program_labels("np_default", "");
+  ASSERT_EQ(label_faces_with(np::default_values()).labels, plain);
+  struct Case
+  {
+    const char* flags;
+    Face_graph_run run;
+  };
+  const Case cases[] = {
+    {"--prior-rounds 4 --prior-rounds-settle 0", label_faces_with(np::prior_rounds(4, np::prior_rounds_settle(0.0)))},
+    {"--prior-rounds 4 --prior-rounds-settle 1", label_faces_with(np::prior_rounds(4, np::prior_rounds_settle(1.0)))},
+    {"--frequency-weight 2", label_faces_with(np::frequency_weight(2.0))},
+    {"--orientation-weight 0.5", label_faces_with(np::orientation_weight(0.5))},
+    {"--prior local_gravity", label_faces_with(np::prior(sml::Prior("local_gravity")))}};
+  for (const Case& c : cases) {
+    const std::vector<int> expected = program_labels("np", c.flags);
+    EXPECT_NE(expected, plain) << c.flags << " changes the default's labels on this scene";
+    EXPECT_EQ(c.run.labels, expected) << c.flags;
+  }
+  // Both are read: settle 0 runs every round, settle 1 stops after the second (the default 0.001 stops
+  // after the third on this scene).
+  EXPECT_EQ(cases[0].run.rounds, 4u);
+  EXPECT_EQ(cases[1].run.rounds, 2u);
+  // Through label_faces_from_costs too (the same options, the data costs given).
+  sml::Mesh mesh = data->scene.mesh;
+  auto map = mesh.add_property_map<sml::face_descriptor, int>("f:prior_ideas_costs", -1).first;
+  // The data costs the pipeline makes from the posteriors (run_labeling), bit for bit.
+  const std::vector<float> costs =
+    sml::data_costs_from_posteriors(data->base.posteriors, sml::Labeling_options().data_epsilon);
+  sml::label_faces_from_costs(mesh, costs, data->scene.classes, map,
+                              np::prior_rounds(4, np::prior_rounds_settle(0.0)));
+  std::vector<int> from_costs(mesh.number_of_faces());
+  for (const sml::face_descriptor f : mesh.faces()) from_costs[f.idx()] = map[f];
+  EXPECT_EQ(from_costs, cases[0].run.labels);
 }
 
 } // namespace
