@@ -26,12 +26,12 @@ Needs numpy, PIL, and COLMAP's `colmap model_converter` when SCENE/sparse is bin
 import argparse
 import json
 import os
-import shutil
 import subprocess
 import sys
 
 import numpy as np
-from PIL import Image
+
+from left_out import fold_views, make_fold, write_argmax_views
 
 METHODS = {
     "argmax": ["--method", "argmax"],
@@ -82,10 +82,6 @@ def text_model(scene, work):
     return os.path.join(sparse, "cameras.txt"), images
 
 
-def link(src, dst):
-    os.symlink(os.path.abspath(src), dst)
-
-
 def mesh_of(scene):
     for name in ("mesh.ply", "mesh.off", "mesh.obj"):
         if os.path.exists(os.path.join(scene, name)):
@@ -127,13 +123,6 @@ def evaluate(sml, scene, labels, out, log):
     return confusion_of(os.path.join(out, "evaluation.json"))[0]
 
 
-def argmax_png(npy, png):
-    scores = np.load(npy, mmap_mode="r")
-    best = np.argmax(scores, axis=2).astype(np.uint8)
-    best[np.asarray(scores, dtype=np.float32).sum(axis=2) <= 0] = 255
-    Image.fromarray(best).save(png)
-
-
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--sml", required=True)
@@ -165,40 +154,12 @@ def main(argv):
     # 2. Against the network's argmax in the views left out.
     cameras, images = text_model(scene, work)
     argmax_dir = os.path.join(work, "argmax")
-    os.makedirs(argmax_dir, exist_ok=True)
-    for name, _, _ in images:
-        stem = os.path.splitext(name)[0]
-        png = os.path.join(argmax_dir, stem + ".png")
-        if not os.path.exists(png):
-            os.makedirs(os.path.dirname(png), exist_ok=True)
-            argmax_png(os.path.join(scene, "likelihoods", stem + ".npy"), png)
+    write_argmax_views(scene, images, argmax_dir)
     pooled = {m: None for m in methods}
     for f in range(a.folds):
-        left_out = [i for i in range(len(images)) if i % a.folds == f]
+        left_out = fold_views(len(images), f, a.folds)
         fold = os.path.join(work, "fold%d" % f)
-        shutil.rmtree(fold, ignore_errors=True)
-        reduced, scored = os.path.join(fold, "scene"), os.path.join(fold, "eval_scene")
-        for d in (reduced, scored):
-            os.makedirs(os.path.join(d, "sparse"))
-            link(os.path.join(scene, "classes.txt"), os.path.join(d, "classes.txt"))
-            link(os.path.join(scene, mesh), os.path.join(d, mesh))
-        link(os.path.join(scene, "likelihoods"), os.path.join(reduced, "likelihoods"))
-        shutil.copy(cameras, os.path.join(reduced, "sparse", "cameras.txt"))
-        with open(os.path.join(reduced, "sparse", "images.txt"), "w") as out:
-            for i, (_, l1, l2) in enumerate(images):
-                if i not in left_out:
-                    out.write(l1 + l2)
-        # The scoring scene: every view (the renderer needs the cameras), gt only for the views left out.
-        shutil.copy(cameras, os.path.join(scored, "sparse", "cameras.txt"))
-        with open(os.path.join(scored, "sparse", "images.txt"), "w") as out:
-            for _, l1, l2 in images:
-                out.write(l1 + l2)
-        link(os.path.join(scene, "likelihoods"), os.path.join(scored, "likelihoods"))
-        for i in left_out:
-            stem = os.path.splitext(images[i][0])[0]
-            dst = os.path.join(scored, "gt", stem + ".png")
-            os.makedirs(os.path.dirname(dst), exist_ok=True)
-            link(os.path.join(argmax_dir, stem + ".png"), dst)
+        reduced, scored = make_fold(scene, fold, mesh, cameras, images, left_out, argmax_dir)
         for m in methods:
             out = os.path.join(fold, m)
             label(sml, reduced, out, m, a.up, out + ".label.log")
