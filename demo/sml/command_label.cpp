@@ -10,6 +10,7 @@
 #include "number_checks.h"
 
 #include <sml/atomic_file.h>
+#include <sml/internal/process_group.h>
 #include <sml/io/fixed_labels.h>
 #include <sml/io/gltf_writer.h>
 #include <sml/io/obj_export.h>
@@ -363,6 +364,13 @@ Run add_label_command(CLI::App& app)
 
     clock.lap();
     solver_progress->finish();
+    // Several processes (mpirun): process 0 writes the outputs, once, after
+    // every process has finished its part (a process that died first leaves none).
+    sml::internal::Process_group& processes = sml::internal::current_process_group();
+    if (processes.rank() != 0) {
+      processes.barrier();
+      return int(exit_ok);
+    }
     // All outputs or none: written into a staging folder, moved into --out at the end.
     Staged_output_folder staged(a->out);
     // An older run's overlays (or GLB, or one of sml export's) go when this one writes none.
@@ -450,7 +458,9 @@ Run add_label_command(CLI::App& app)
       for (const std::filesystem::path& p : overlays)
         report["outputs"]["overlays"].push_back(staged.final_path(p).string());
     }
+    report["processes"] = {{"count", processes.size()}, {"engine", processes.engine()}};
     write_json(staged.path("report.json"), report);
+    processes.barrier();
     staged.commit();
     log("wrote " + (a->out / "labeled.ply").string() + " in " + std::to_string(total.seconds()) + " s total");
     return int(exit_ok);
