@@ -61,7 +61,6 @@ Run add_label_command(CLI::App& app)
     Labeling_options o;
     std::string method = word(o.method), prior = o.prior.name(), backend = word(o.data.visibility.backend);
     std::string normalization = word(o.local.normalization), histograms_from = word(o.histograms_from);
-    std::string counting = word(o.local.counting);
     std::vector<double> up;  // empty: from the cameras (Labeling_options::up zero)
     std::vector<std::string> orientations;
     std::string max_memory;
@@ -130,11 +129,6 @@ Run add_label_command(CLI::App& app)
   cmd->add_option("--orientation-weight", o.local.orientation_weight,
                   "Local prior: weight of the orientation part -log p(normal bins|l,cell) of its cost")
     ->check(finite_number(0.0, max_energy_weight))->capture_default_str();
-  cmd->add_option("--histogram-counting", a->counting,
-                  "Local prior: what a facet adds to the histograms: hard (1 to its coarse label), posterior (its "
-                  "data-term posterior to every class), conditional (its class probabilities under the coarse MRF "
-                  "with its neighbours' coarse labels)")
-    ->check(CLI::IsMember(choices(o.local.counting)))->capture_default_str();
   cmd->add_option("--prior-rounds", o.prior_rounds,
                   "Fine solves at most: after each, the prior again from its labels (1: the paper's single solve)")
     ->check(CLI::Range(1, 1000))->capture_default_str();
@@ -272,7 +266,6 @@ Run add_label_command(CLI::App& app)
     o.robust.require_agreement = a->robust_agreement == "on";
     o.robust.multiscale = a->robust_multiscale == "on";
     o.local.normalization = from_word(a->normalization, o.local.normalization);
-    o.local.counting = from_word(a->counting, o.local.counting);
     o.histograms_from = from_word(a->histograms_from, o.histograms_from);
     o.unseen = from_word(a->unseen, o.unseen);
     if (!a->up.empty()) o.up = Eigen::Vector3d(a->up[0], a->up[1], a->up[2]);

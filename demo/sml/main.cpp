@@ -3,6 +3,7 @@
 #include "command.h"
 #include "command_labels_out.h"
 #include "json_config.h"
+#include "keep_freed_memory.h"
 #include "signal_handling.h"
 #include "number_checks.h"
 
@@ -151,6 +152,7 @@ int run_sml(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
+  sml::cli::keep_freed_memory();        // before any allocation that matters
   sml::cli::install_signal_handling();  // first: before any thread starts
   // Started by mpirun (or srun): one of its processes (doc/scale_out.md, "MPI").
   std::shared_ptr<sml::internal::Process_group> processes;
