@@ -40,6 +40,7 @@ import json
 import math
 import os
 import re
+import shutil
 import statistics
 import sys
 import time
@@ -70,10 +71,13 @@ def label_args(parameter, value, threads):
     return ["--threads", str(threads), "--quiet", "label", "--" + parameter, repr(value)]
 
 
-def remove_ply(out):
-    """The labels are in labels.txt; the PLY only doubles the disk use."""
-    if os.path.exists(os.path.join(out, "labeled.ply")):
-        os.remove(os.path.join(out, "labeled.ply"))
+def remove_meshes(out):
+    """The labels are in labels.txt; the labeled meshes (and their staged copies) take about 20 MB a run,
+    9 GB for the 24 scenes if kept."""
+    for name in ("labeled.ply", "labeled.obj", "labeled.mtl"):
+        if os.path.exists(os.path.join(out, name)):
+            os.remove(os.path.join(out, name))
+    shutil.rmtree(os.path.join(out, ".sml-sets"), ignore_errors=True)
 
 
 def run_scene(a, preset, level, seed, scene, out_json):
@@ -101,7 +105,7 @@ def run_scene(a, preset, level, seed, scene, out_json):
                 ["--scene", reduced, "--out", out, "--visibility-cache", cache], out + ".label.log")
             c = evaluate(a.sml, scored, os.path.join(out, "labels.txt"), out + ".eval", out + ".eval.log")
             pooled[v] = c if pooled[v] is None else pooled[v] + c
-            remove_ply(out)
+            remove_meshes(out)
     for v in a.values:
         out = os.path.join(work, "%s_full" % a.parameter, "v%g" % v)
         run([a.sml] + label_args(a.parameter, v, a.threads) +
@@ -113,7 +117,7 @@ def run_scene(a, preset, level, seed, scene, out_json):
         lo = scores(pooled[v])
         result["values"]["%g" % v] = {"true_mean_iou": true_iou, "left_out_mean_iou": lo["miou_present"],
                                       "left_out_accuracy": lo["accuracy"], "left_out_pixels": lo["pixels"]}
-        remove_ply(out)
+        remove_meshes(out)
     result["seconds"] = time.time() - start
     with open(out_json + ".tmp", "w") as fj:
         json.dump(result, fj, indent=1)
