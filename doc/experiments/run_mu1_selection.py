@@ -40,7 +40,6 @@ import json
 import math
 import os
 import re
-import shutil
 import statistics
 import sys
 import time
@@ -72,12 +71,16 @@ def label_args(parameter, value, threads):
 
 
 def remove_meshes(out):
-    """The labels are in labels.txt; the labeled meshes (and their staged copies) take about 20 MB a run,
-    9 GB for the 24 scenes if kept."""
+    """The labels are in labels.txt; the labeled meshes take about 20 MB a run (9 GB for 24 scenes if
+    kept). The program's outputs are links into its staging set (out/.sml-current), so the files they
+    point to are removed with them; labels.txt and report.json stay."""
     for name in ("labeled.ply", "labeled.obj", "labeled.mtl"):
-        if os.path.exists(os.path.join(out, name)):
-            os.remove(os.path.join(out, name))
-    shutil.rmtree(os.path.join(out, ".sml-sets"), ignore_errors=True)
+        path = os.path.join(out, name)
+        if os.path.lexists(path):
+            target = os.path.realpath(path)
+            if os.path.exists(target):
+                os.remove(target)
+            os.remove(path)
 
 
 def run_scene(a, preset, level, seed, scene, out_json):
