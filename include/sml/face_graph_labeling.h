@@ -239,13 +239,13 @@ Labeling_report label_faces_from_costs(const TriangleMesh& tm, const std::vector
 ///     \cgalParamDefault{1 (the paper's single fine solve), 0.001}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{robust_confidence_exponent, robust_require_agreement, robust_pseudo_count, robust_multiscale}
-///     \cgalParamDescription{the robust prior's knobs (robust_normal_prior.h)} \cgalParamDefault{2, false, 20, true}
+///     \cgalParamDescription{the robust prior's knobs (robust_normal_prior.h)} \cgalParamDefault{2, false, 20, false}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{global_max_angular_deviation, global_min_angular_deviation, global_epsilon}
 ///     \cgalParamDescription{the global prior's knobs (global_normal_prior.h)} \cgalParamDefault{1.0, 0.1, 1e-3}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{up}
-///     \cgalParamType{`Eigen::Vector3d`} \cgalParamDescription{the gravity prior's up vector} \cgalParamDefault{+Z}
+///     \cgalParamType{`Eigen::Vector3d`} \cgalParamDescription{the up vector of the gravity prior and the scene frame} \cgalParamDefault{zero: estimated from the cameras (`sml label --up`)}
 ///   \cgalParamNEnd
 ///   \cgalParamNBegin{histograms_from}
 ///     \cgalParamType{`sml::Histogram_source`} \cgalParamDefault{`coarse`; `ground_truth` needs `ground_truth_labels`}

@@ -49,11 +49,11 @@ namespace sml {
   X(robust_confidence_exponent, double, robust.confidence_exponent, "robust prior: margin exponent (default 2)") \
   X(robust_require_agreement, bool, robust.require_agreement, "robust prior: coarse = data argmin only (false)")  \
   X(robust_pseudo_count, double, robust.pseudo_count, "robust prior: shrinkage in facets (default 20)")           \
-  X(robust_multiscale, bool, robust.multiscale, "robust prior: blend through 2d, 4d, ... cells (default true)")   \
+  X(robust_multiscale, bool, robust.multiscale, "robust prior: blend through 2d, 4d, ... cells (default false)") \
   X(global_max_angular_deviation, double, global.max_angular_deviation, "global prior (default 1.0 rad)")        \
   X(global_min_angular_deviation, double, global.min_angular_deviation, "global prior (default 0.1 rad)")        \
   X(global_epsilon, double, global.epsilon, "global prior: floor of the posterior (default 1e-3)")               \
-  X(up, Eigen::Vector3d, up, "the up direction of the gravity prior (default +Z)")                               \
+  X(up, Eigen::Vector3d, up, "the up direction (default zero: estimated from the cameras)")                      \
   X(histograms_from, Histogram_source, histograms_from, "coarse (default) or ground_truth (oracle)")              \
   X(unseen, Unseen_faces, unseen, "unseen faces: neighbours (default) or void_label (-1)")                        \
   X(face_visibility, bool, face_visibility, "count each face's views and keep its visible area (default false)")  \

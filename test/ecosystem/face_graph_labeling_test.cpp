@@ -148,7 +148,7 @@ TEST(Face_graph_labeling, EveryNamedParameterSetsItsOption)
     sp::data_epsilon(1e-3f, sp::cell_size(2.5, sp::cell_fraction(0.3, sp::azimuth_bins(9, sp::inclination_bins(5,
     sp::histogram_normalization(Histogram_normalization::per_class, sp::local_epsilon(1e-2,
     sp::robust_confidence_exponent(1.5, sp::robust_require_agreement(true, sp::robust_pseudo_count(7.0,
-    sp::robust_multiscale(false, sp::global_max_angular_deviation(0.9, sp::global_min_angular_deviation(0.05,
+    sp::robust_multiscale(true, sp::global_max_angular_deviation(0.9, sp::global_min_angular_deviation(0.05,
     sp::global_epsilon(1e-4, sp::up(Eigen::Vector3d(0, 1, 0), sp::histograms_from(Histogram_source::ground_truth,
     sp::max_sweeps(3, sp::relative_tolerance(1e-3, sp::capacity_precision(Capacity_precision::single_precision,
     sp::sweep_done([&](int, int, double) { ++sweeps_seen; },
@@ -176,7 +176,7 @@ TEST(Face_graph_labeling, EveryNamedParameterSetsItsOption)
   EXPECT_EQ(o.robust.confidence_exponent, 1.5);
   EXPECT_TRUE(o.robust.require_agreement);
   EXPECT_EQ(o.robust.pseudo_count, 7.0);
-  EXPECT_FALSE(o.robust.multiscale);
+  EXPECT_TRUE(o.robust.multiscale);  // not the default (off)
   EXPECT_EQ(o.global.max_angular_deviation, 0.9);
   EXPECT_EQ(o.global.min_angular_deviation, 0.05);
   EXPECT_EQ(o.global.epsilon, 1e-4);

@@ -45,12 +45,16 @@ void write_ascii_ply(const fs::path& path, const std::vector<Eigen::Vector3d>& p
   write_file(path, s);
 }
 
-TEST(Reconstruction_mesh, DirtySoupAtUtmCoordinatesIsLabeledInInputOrder)
+/// The clean scene and its dirty soup labeled with `prior_options`; the clean faces keep
+/// their clean labels, and (when `repeated_faces_follow`) the repeated-index faces their
+/// face of origin's.
+void check_dirty_soup(const std::string& name, const std::string& prior_options, bool repeated_faces_follow)
 {
-  const fs::path dir = scratch_root() / "dirty_soup";
+  const fs::path dir = scratch_root() / name;
   copy_base_scene(dir / "clean");
   copy_base_scene(dir / "dirty");
-  const Run_result clean = run_sml("--quiet label --scene " + quote(dir / "clean") + " --out " + quote(dir / "clean_out"),
+  const Run_result clean = run_sml("--quiet label" + prior_options + " --scene " + quote(dir / "clean") + " --out " +
+                                     quote(dir / "clean_out"),
                                    dir / "clean.err");
   ASSERT_EQ(clean.exit_code, 0) << clean.err;
   const std::vector<int> clean_labels = read_labels(dir / "clean_out" / "labels.txt");
@@ -98,7 +102,8 @@ TEST(Reconstruction_mesh, DirtySoupAtUtmCoordinatesIsLabeledInInputOrder)
   for (sml::View& v : views) v.pose = v.pose.recentred(-shift);
   sml::write_colmap_text(dir / "dirty" / "sparse", views);
 
-  const Run_result r = run_sml("label --scene " + quote(dir / "dirty") + " --out " + quote(dir / "dirty_out"),
+  const Run_result r = run_sml("label" + prior_options + " --scene " + quote(dir / "dirty") + " --out " +
+                                 quote(dir / "dirty_out"),
                                dir / "dirty.err");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<int> labels = read_labels(dir / "dirty_out" / "labels.txt");
@@ -123,11 +128,24 @@ TEST(Reconstruction_mesh, DirtySoupAtUtmCoordinatesIsLabeledInInputOrder)
       agree += labels[f + 5] == labels[f];
     }
   EXPECT_GT(repeated, 5u);
-  EXPECT_GE(agree * 10, repeated * 8) << agree << " of " << repeated;
+  if (repeated_faces_follow) EXPECT_GE(agree * 10, repeated * 8) << agree << " of " << repeated;
 
   // labeled.ply gives every input face its label too, at the file's coordinates.
   EXPECT_EQ(sml::read_labels_file(dir / "dirty_out" / "labeled.ply", faces.size()), labels);
   fs::remove_all(dir);
+}
+
+TEST(Reconstruction_mesh, DirtySoupAtUtmCoordinatesIsLabeledInInputOrder) { check_dirty_soup("dirty_soup", "", true); }
+
+// Issue 13: robust was unstable here (74% of the clean faces kept their labels) while
+// its cells shrank through 2x, 4x, ... cells whose contents the soup's far fragments
+// change; shrinking straight to the scene (the default since) keeps them. Its
+// repeated-index faces follow their face of origin less often than local's (4 of 10
+// on this scene: they are zero-area faces with no data and no orientation, whose
+// label comes from the added faces on the same edge), so that check is local's only.
+TEST(Reconstruction_mesh, DirtySoupWithTheRobustPriorKeepsTheCleanLabels)
+{
+  check_dirty_soup("dirty_soup_robust", " --prior robust", false);
 }
 
 TEST(Determinism, LabelsAreByteIdenticalAcrossRunsAndThreads)

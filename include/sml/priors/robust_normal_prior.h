@@ -48,7 +48,11 @@ struct Robust_prior_options
   /// local prior on weighted counts).
   double pseudo_count = 20.0;
   /// Blend through the lattices of edge 2d, 4d, ... before the whole scene.
-  bool multiscale = true;
+  /// Default off since issue 13: the intermediate cells made the prior of the
+  /// facets no view sees move with the scene's extent (a dirty soup's far
+  /// fragments: 74% clean-vs-dirty agreement, 97.8% without them) and changed
+  /// the presets' mean IoU by at most 0.0005 (doc/results.md, "Beyond the paper").
+  bool multiscale = false;
 };
 
 /// The weight of every facet: `margin^confidence_exponent`, 0 where the coarse
