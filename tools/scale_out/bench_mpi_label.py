@@ -29,9 +29,7 @@ import subprocess
 import tempfile
 import time
 
-
-def uptime():
-    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+from label_command import split_options, uptime
 
 
 def run(sml, scene, out, np_, options, workdir, index):
@@ -41,15 +39,7 @@ def run(sml, scene, out, np_, options, workdir, index):
         os.remove(peaks)
     timed = ["/usr/bin/time", "-a", "-o", peaks, "-f", "%M %U %S"]
     program = timed + [sml]
-    # Global options (--threads N) go before the subcommand, the rest after it.
-    g, rest, i = [], [], 0
-    while i < len(words):
-        if words[i] == "--threads":
-            g += words[i:i + 2]
-            i += 2
-        else:
-            rest.append(words[i])
-            i += 1
+    g, rest = split_options(words)
     command = program + g + ["label", "--scene", scene, "--out", out] + rest
     if np_ > 0:
         command = ["mpirun", "--oversubscribe", "--allow-run-as-root", "-np", str(np_)] + command
@@ -82,15 +72,8 @@ def main():
     for c in args.config:
         np_, _, options = c.partition(":")
         configs.append((int(np_), options))
-    def key(options):
-        words, out, i = shlex.split(options), [], 0
-        while i < len(words):
-            if words[i] == "--threads":
-                i += 2
-            else:
-                out.append(words[i])
-                i += 1
-        return out
+    def key(options):  # the label options without --threads: runs that must give the same bytes
+        return split_options(options)[1]
     first_same = [next(j for j in range(len(configs)) if key(configs[j][1]) == key(configs[i][1]))
                   for i in range(len(configs))]
     before = uptime()

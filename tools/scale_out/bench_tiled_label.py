@@ -20,7 +20,6 @@ printing numbers, not a test: the machine may be shared.
 import argparse
 import json
 import os
-import shlex
 import statistics
 import subprocess
 import sys
@@ -29,23 +28,12 @@ import time
 
 import numpy as np
 
-
-def uptime():
-    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
+from label_command import split_options, uptime
 
 
 def run_label(sml, scene, out, extra):
     """One `sml label` run: report.json, the wall seconds and the peak KiB."""
-    global_args, label_args = [], []
-    words = shlex.split(extra)
-    i = 0
-    while i < len(words):  # --threads N goes before the command
-        if words[i] == "--threads":
-            global_args += words[i:i + 2]
-            i += 2
-        else:
-            label_args.append(words[i])
-            i += 1
+    global_args, label_args = split_options(extra)
     cmd = ["/usr/bin/time", "-f", "%M", sml, "--quiet"] + global_args + \
           ["label", "--scene", scene, "--out", out] + label_args
     t0 = time.monotonic()
