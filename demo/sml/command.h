@@ -15,7 +15,14 @@
 
 #include <filesystem>
 #include <functional>
+#include <memory>
+#include <utility>
+#include <vector>
 #include <string>
+
+namespace sml::internal {
+struct Tile_job;
+}
 
 namespace sml::cli {
 
@@ -28,6 +35,22 @@ Run add_demo_command(CLI::App& app);
 Run add_bench_command(CLI::App& app);
 Run add_render_command(CLI::App& app);
 Run add_segment_command(CLI::App& app);
+Run add_tiles_command(CLI::App& app);
+
+/// The program's parser: the global switches, --config and every subcommand
+/// (main.cpp), with the function that runs each. `sml tiles` parses the label
+/// options it stores with it.
+struct Program
+{
+  CLI::App app{"sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)", "sml"};
+  std::vector<std::pair<CLI::App*, Run>> commands;
+};
+/// The parser of the whole program (with_tiles) or of `sml label` alone.
+std::unique_ptr<Program> make_program(bool with_tiles = true);
+
+/// The step of `sml tiles` that the next `sml label` run is (internal/tile_jobs.h);
+/// null: a whole labeling.
+std::shared_ptr<sml::internal::Tile_job>& label_tile_job();
 
 /// Global switches shared by every subcommand.
 struct Global_options

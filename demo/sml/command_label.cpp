@@ -11,6 +11,7 @@
 
 #include <sml/atomic_file.h>
 #include <sml/internal/process_group.h>
+#include <sml/internal/tile_jobs.h>
 #include <sml/io/fixed_labels.h>
 #include <sml/io/gltf_writer.h>
 #include <sml/io/obj_export.h>
@@ -208,7 +209,10 @@ Run add_label_command(CLI::App& app)
   return [a, config]() {
     Stopwatch total, clock;
     if (!a->up.empty()) check_direction("--up", a->up);  // before any work: a usage error (exit 2)
-    make_output_dir(a->out);
+    // A step of `sml tiles` (command_tiles.cpp): the plan and a tile's job write into the work folder only.
+    const std::shared_ptr<sml::internal::Tile_job> tile_job = label_tile_job();
+    const bool whole_outputs = !tile_job || tile_job->step == sml::internal::Tile_job::Step::merge;
+    if (whole_outputs) make_output_dir(a->out);
     // A cache that cannot be written is said now (exit 4), before any work.
     const std::shared_ptr<const Visibility_cache> visibility_cache =
       a->visibility_cache.empty() ? nullptr : std::make_shared<const Visibility_cache>(a->visibility_cache);
@@ -295,7 +299,9 @@ Run add_label_command(CLI::App& app)
     if (o.histograms_from == Histogram_source::ground_truth && scene.gt_faces.empty())
       throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
 
+    o.tile_job = tile_job;
     const Scene_labeling result = label_scene(scene, o, fixed_labels);
+    if (!whole_outputs) return int(exit_ok);  // the plan or a tile's result is written; sml tiles says what
     const Labeling_report& r = result.report;
     // A view that sees none of the mesh (wrong pose, another scene's camera) adds
     // nothing to the data term: it is kept, but the user is told, here and in report.json.
@@ -452,6 +458,8 @@ Run add_label_command(CLI::App& app)
         report["outputs"]["overlays"].push_back(staged.final_path(p).string());
     }
     report["processes"] = {{"count", processes.size()}, {"engine", processes.engine()}};
+    if (tile_job)
+      report["tile_jobs"] = {{"work", tile_job->work.string()}, {"tiles", tile_job->tiles}, {"key", tile_job->key}};
     write_json(staged.path("report.json"), report);
     processes.barrier();
     staged.commit();

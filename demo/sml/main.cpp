@@ -50,14 +50,10 @@ void write_json(const std::filesystem::path& path, const nlohmann::json& json)
   write_file_atomically(path, json.dump(2) + "\n");
 }
 
-} // namespace sml::cli
-
-namespace {
-
-int run_sml(int argc, char** argv)
+std::unique_ptr<Program> make_program(bool with_tiles)
 {
-  using namespace sml::cli;
-  CLI::App app{"sml: semantic mesh labeling (Romanoni & Matteucci, 3DV 2018)", "sml"};
+  auto program = std::make_unique<Program>();
+  CLI::App& app = program->app;
   app.set_version_flag("--version", std::string("sml ") + SML_VERSION);
   app.require_subcommand(1);
   Global_options& g = global_options();
@@ -68,23 +64,41 @@ int run_sml(int argc, char** argv)
   app.set_config("--config", "", "JSON file of parameters: keys are the long option names of the subcommand");
   app.config_formatter(std::make_shared<Json_config>(&app));
 
-  std::vector<std::pair<CLI::App*, Run>> commands;
   auto add = [&](Run (*adder)(CLI::App&)) {
     const std::size_t before = app.get_subcommands({}).size();
     Run run = adder(app);
-    commands.emplace_back(app.get_subcommands({})[before], std::move(run));
+    program->commands.emplace_back(app.get_subcommands({})[before], std::move(run));
   };
-  add(&add_synth_command);
-  add(&add_label_command);
-  add(&add_evaluate_command);
-  add(&add_demo_command);
-  add(&add_bench_command);
-  add(&add_render_command);
-  add(&add_segment_command);
-  add(&add_transfer_command);
-  add(&add_export_command);
+  if (!with_tiles) {
+    add(&add_label_command);
+  } else {
+    add(&add_synth_command);
+    add(&add_label_command);
+    add(&add_evaluate_command);
+    add(&add_demo_command);
+    add(&add_bench_command);
+    add(&add_render_command);
+    add(&add_segment_command);
+    add(&add_transfer_command);
+    add(&add_export_command);
+    add(&add_tiles_command);
+  }
   // Global switches are accepted after the subcommand too.
-  for (auto& c : commands) c.first->fallthrough();
+  for (auto& c : program->commands) c.first->fallthrough();
+  return program;
+}
+
+} // namespace sml::cli
+
+namespace {
+
+int run_sml(int argc, char** argv)
+{
+  using namespace sml::cli;
+  const std::unique_ptr<Program> program = make_program();
+  CLI::App& app = program->app;
+  const std::vector<std::pair<CLI::App*, Run>>& commands = program->commands;
+  Global_options& g = global_options();
 
   try {
     app.parse(argc, argv);

@@ -38,6 +38,19 @@
 
 namespace sml {
 
+/// A part of the data term (the tile jobs', doc/scale_out.md): the views read
+/// and the faces whose sums are kept. A face's sums are made of the same
+/// additions in the same order as without a subset, so they are the whole data
+/// term's bit for bit as long as every view that sees the face is read.
+struct Data_term_subset
+{
+  /// One entry per view: read it (1) or not (0, it adds nothing and its
+  /// View_coverage has only its name). Empty: every view.
+  std::vector<std::uint8_t> views;
+  /// One entry per face: keep its sums (1) or leave them zero (0). Empty: every face.
+  std::vector<std::uint8_t> faces;
+};
+
 struct Data_term_options
 {
   Visibility_options visibility;
@@ -57,6 +70,8 @@ struct Data_term_options
   /// Where each view's face-ID buffer is kept between runs (visibility_cache.h);
   /// null: rendered every time. Data costs and labels are the same bit for bit.
   std::shared_ptr<const Visibility_cache> visibility_cache;
+  /// Only part of the views and faces (Data_term_subset); null: all of them.
+  std::shared_ptr<const Data_term_subset> subset;
 };
 
 /// Per-view facts of the accumulation, for the report.

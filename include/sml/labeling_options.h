@@ -99,6 +99,10 @@ Energy_weights default_energy_weights(Prior_kind prior);
 /// The default weights of any prior (its registry entry's).
 Energy_weights default_energy_weights(const Prior& prior);
 
+namespace internal {
+struct Tile_job;
+}
+
 struct Labeling_options
 {
   Labeling_method method = Labeling_method::mrf;
@@ -167,6 +171,9 @@ struct Labeling_options
   /// called. Lets a caller measure what the report's wall seconds do not hold
   /// (CPU time, memory). May be empty.
   std::function<void(const char* stage)> stage_done;
+  /// The file-based tiled mode's step (`sml tiles`, internal/tile_jobs.h), or
+  /// null: the whole labeling. Not part of the stable API.
+  std::shared_ptr<internal::Tile_job> tile_job;
 };
 
 /// A value of a prior's parameters in the report.

@@ -10,6 +10,8 @@
 #include <sml/camera.h>
 #include <sml/mesh.h>
 
+#include <Eigen/Geometry>
+
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -57,6 +59,20 @@ struct Visibility_options
 /// views and threads (read-only after construction): the flat triangle arrays
 /// and, built on first use of the ray-casting backend, a CGAL AABB tree over
 /// them (one primitive per face index; no halfedge mesh is needed).
+/// Whether a view may see anything of an axis-aligned box (world
+/// coordinates): false only when the box is certainly invisible, that is when
+/// its eight corners lie behind the camera (depth <= 0) or all outside one
+/// side of the view's frustum, the undistorted image grown by a margin of
+/// max(2, max(width, height) / 8) pixels. Visibility_context::render clips
+/// against the same kind of frustum with a margin of 2 pixels of the
+/// resolution it renders at, so for a likelihood image of at least 16 pixels
+/// on its longer side (any uniform scaling of the camera down to that) no
+/// face inside a box this calls invisible can cover a pixel or be recorded as
+/// a sub-pixel face. Used by the tile jobs (doc/scale_out.md) to skip views
+/// that see none of a tile; fisheye and FOV cameras whose image reaches 90
+/// degrees are bounded by their depth only.
+bool box_may_be_visible(const Camera& camera, const Pose& pose, const Eigen::AlignedBox3d& box);
+
 class Visibility_context
 {
 public:

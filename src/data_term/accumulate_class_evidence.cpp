@@ -2,6 +2,7 @@
 #include <sml/data_term.h>
 #include <sml/error.h>
 #include <sml/internal/process_group.h>
+#include <sml/internal/tile_jobs.h>
 #include <sml/io/likelihood_io.h>
 #include <sml/likelihood_source.h>
 
@@ -73,6 +74,26 @@ struct View_contribution
   /// not added, so a face seen only by such views counts as unseen.
   bool has_evidence = false;
 };
+
+/// Drops from `c` the faces that `kept` leaves out (Data_term_subset::faces),
+/// keeping the others in their order; the view's coverage (what it sees of the
+/// whole mesh) is unchanged.
+void keep_subset_faces(const std::vector<std::uint8_t>& kept, int C, View_contribution& c)
+{
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < c.faces.size(); ++i) {
+    if (!kept[c.faces[i]]) continue;
+    if (n != i) {
+      c.faces[n] = c.faces[i];
+      std::copy_n(c.mass.begin() + std::ptrdiff_t(i * std::size_t(C)), C, c.mass.begin() + std::ptrdiff_t(n * std::size_t(C)));
+      c.area[n] = c.area[i];
+    }
+    ++n;
+  }
+  c.faces.resize(n);
+  c.mass.resize(n * std::size_t(C));
+  c.area.resize(n);
+}
 
 /// Adds `weight * score(x, y, c)` to `out[c]` for every class, with the
 /// conventions of Likelihood_image::accumulate but in double (uint8 scores
@@ -187,6 +208,31 @@ void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer
 } // namespace internal
 
 namespace internal {
+
+void write_view_coverage(Message_writer& w, const View_coverage& c)
+{
+  w.string(c.name).value(std::int32_t(c.width)).value(std::int32_t(c.height));
+  w.value(std::uint64_t(c.covered_pixels)).value(std::uint64_t(c.visible_faces)).value(std::uint64_t(c.subpixel_faces));
+  w.value(std::uint8_t(c.used)).value(std::uint8_t(c.evidence)).value(std::uint8_t(c.visibility_cache));
+  w.string(c.visibility_cache_problem);
+}
+
+View_coverage read_view_coverage(Message_reader& r)
+{
+  View_coverage c;
+  c.name = r.string();
+  c.width = r.value<std::int32_t>();
+  c.height = r.value<std::int32_t>();
+  c.covered_pixels = std::size_t(r.value<std::uint64_t>());
+  c.visible_faces = std::size_t(r.value<std::uint64_t>());
+  c.subpixel_faces = std::size_t(r.value<std::uint64_t>());
+  c.used = r.value<std::uint8_t>() != 0;
+  c.evidence = r.value<std::uint8_t>() != 0;
+  c.visibility_cache = Visibility_cache_outcome(r.value<std::uint8_t>());
+  c.visibility_cache_problem = r.string();
+  return c;
+}
+
 namespace {
 
 /// A view's failure, carried to the process that adds the views (and from it
@@ -254,30 +300,6 @@ struct View_failure
   }
 };
 
-void write_coverage(Message_writer& w, const View_coverage& c)
-{
-  w.string(c.name).value(std::int32_t(c.width)).value(std::int32_t(c.height));
-  w.value(std::uint64_t(c.covered_pixels)).value(std::uint64_t(c.visible_faces)).value(std::uint64_t(c.subpixel_faces));
-  w.value(std::uint8_t(c.used)).value(std::uint8_t(c.evidence)).value(std::uint8_t(c.visibility_cache));
-  w.string(c.visibility_cache_problem);
-}
-
-View_coverage read_coverage(Message_reader& r)
-{
-  View_coverage c;
-  c.name = r.string();
-  c.width = r.value<std::int32_t>();
-  c.height = r.value<std::int32_t>();
-  c.covered_pixels = std::size_t(r.value<std::uint64_t>());
-  c.visible_faces = std::size_t(r.value<std::uint64_t>());
-  c.subpixel_faces = std::size_t(r.value<std::uint64_t>());
-  c.used = r.value<std::uint8_t>() != 0;
-  c.evidence = r.value<std::uint8_t>() != 0;
-  c.visibility_cache = Visibility_cache_outcome(r.value<std::uint8_t>());
-  c.visibility_cache_problem = r.string();
-  return c;
-}
-
 /// A view's contribution (or its failure) as a message to the process that adds the views.
 Message encode_contribution(const View_contribution& c, const std::optional<View_failure>& failure)
 {
@@ -287,7 +309,7 @@ Message encode_contribution(const View_contribution& c, const std::optional<View
     failure->write(w);
     return w.take();
   }
-  write_coverage(w, c.coverage);
+  write_view_coverage(w, c.coverage);
   w.value(std::uint8_t(c.has_evidence)).vector(c.faces).vector(c.mass).vector(c.area);
   return w.take();
 }
@@ -305,7 +327,7 @@ std::unique_ptr<View_contribution> decode_contribution(const Message& m, std::si
     failure = View_failure::read(r);
     return c;
   }
-  c->coverage = read_coverage(r);
+  c->coverage = read_view_coverage(r);
   c->has_evidence = r.value<std::uint8_t>() != 0;
   c->faces = r.vector<std::uint32_t>();
   c->mass = r.vector<double>();
@@ -329,7 +351,7 @@ Message encode_evidence(const Class_evidence& ev, const std::optional<View_failu
   }
   w.value(std::int32_t(ev.num_classes)).vector(ev.mass).vector(ev.seen_area).vector(ev.view_count);
   w.value(std::uint64_t(ev.views.size()));
-  for (const View_coverage& c : ev.views) write_coverage(w, c);
+  for (const View_coverage& c : ev.views) write_view_coverage(w, c);
   return w.take();
 }
 
@@ -346,7 +368,7 @@ void decode_evidence(const Message& m, Class_evidence& ev)
   ev.seen_area = r.vector<float>();
   ev.view_count = r.vector<std::uint32_t>();
   ev.views.resize(std::size_t(r.value<std::uint64_t>()));
-  for (View_coverage& c : ev.views) c = read_coverage(r);
+  for (View_coverage& c : ev.views) c = read_view_coverage(r);
 }
 
 } // namespace
@@ -390,6 +412,13 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     pool.push_back(std::move(s));
   };
 
+  const std::shared_ptr<const Data_term_subset>& subset = options.subset;
+  if (subset && ((!subset->views.empty() && subset->views.size() != views.size()) ||
+                 (!subset->faces.empty() && subset->faces.size() != F)))
+    throw std::invalid_argument("data term: the subset has " + std::to_string(subset->views.size()) + " views and " +
+                                std::to_string(subset->faces.size()) + " faces, the scene " +
+                                std::to_string(views.size()) + " and " + std::to_string(F));
+
   // The mesh's key, once for every view (a few milliseconds per million faces).
   std::optional<Mesh_digest> digest;
   if (options.visibility_cache) digest = mesh_digest(visibility.triangles());
@@ -399,6 +428,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     out.view = v;
     const View& view = views[v];
     out.coverage.name = view.name;
+    if (subset && !subset->views.empty() && !subset->views[v]) return;  // not this part's view
     std::optional<Likelihood_image> loaded = source->load(v, view, C);
     if (!loaded) return;
     Likelihood_image& image = *loaded;
@@ -420,6 +450,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     auto slots = take_slots();
     internal::accumulate_view(image, buffer, C, *slots, out);
     give_slots(std::move(slots));
+    if (subset && !subset->faces.empty()) keep_subset_faces(subset->faces, C, out);
   };
   // Views are added in scene order: the sums do not depend on the threads or
   // the processes. A view without evidence adds nothing, not even the area it sees.

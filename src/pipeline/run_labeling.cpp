@@ -7,6 +7,7 @@
 #include <sml/likelihood_source.h>
 #include <sml/mrf/mesh_potts_graph.h>
 #include <sml/internal/tiled_labeling.h>
+#include <sml/internal/tile_jobs.h>
 #include <sml/priors/prior_common.h>
 #include <sml/priors/prior_registry.h>
 
@@ -325,12 +326,32 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   std::optional<Class_evidence> evidence;
   std::vector<float> own_costs;
   std::vector<float> void_seen_area;  // kept for Unseen_faces::void_label
+  std::optional<Face_geometry> own_geometry;
+  if (options.tile_job && (in.data_costs || !in.triangles || in.geometry))
+    throw std::invalid_argument("labeling: the tile jobs need the triangles and the views, not data costs or geometry");
   if (!in.data_costs) {
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
     const auto t0 = Clock::now();
     Data_term_options data = options.data;
     data.count_views = data.count_views || options.face_visibility;
-    evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, data);  // stage 1
+    if (options.tile_job) {  // the file-based tiled mode (tile_jobs.h): its tiles need the geometry first
+      Tile_job& job = *options.tile_job;
+      const auto tg = Clock::now();
+      own_geometry = geometry_stage(in);
+      report.graph_seconds = seconds_since(tg);
+      const Tile_job_layout layout = tile_job_layout(*in.triangles, *own_geometry, *in.views, options, report);
+      if (job.step == Tile_job::Step::plan) {
+        write_tile_plan(layout, in.views->size(), job);
+        return out;
+      }
+      if (job.step == Tile_job::Step::run) {
+        run_tile_job(*in.triangles, *in.views, *in.classes, data, layout, job);
+        return out;
+      }
+      evidence = merge_tile_jobs(layout, in.views->size(), int(in.classes->size()), data.count_views, job);
+    } else {
+      evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, data);  // stage 1
+    }
     report.views = std::move(evidence->views);
     report.unseen_faces = evidence->num_unseen();
     report.faces_without_evidence = faces_without_evidence(*evidence);
@@ -351,8 +372,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     return out;  // the caller's own costs: nothing to run
   }
 
-  std::optional<Face_geometry> own_geometry;
-  if (!in.geometry) {
+  if (!in.geometry && !own_geometry) {
     const auto t0 = Clock::now();
     own_geometry = geometry_stage(in);
     report.graph_seconds = seconds_since(t0);

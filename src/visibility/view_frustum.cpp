@@ -120,4 +120,23 @@ View_frustum make_view_frustum(const Camera& camera, double near_z, double margi
 }
 
 } // namespace internal
+
+bool box_may_be_visible(const Camera& camera, const Pose& pose, const Eigen::AlignedBox3d& box)
+{
+  if (box.isEmpty()) return false;
+  // Near plane at depth 0: render's near plane is positive, so this frustum
+  // holds render's. Each side is a half-space through the camera centre, so
+  // eight corners outside one side put the whole box outside it.
+  const double margin = std::max(2.0, double(std::max(camera.width, camera.height)) / 8.0);
+  internal::View_frustum frustum = internal::make_view_frustum(camera, 0.0, margin);
+  std::uint8_t all_outside = 0xff;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d c = pose.to_camera(box.corner(Eigen::AlignedBox3d::CornerType(k)));
+    std::uint8_t code = frustum.outcode(c);
+    if (c.z() <= 0.0) code |= internal::outside_near;
+    all_outside &= code;
+  }
+  return all_outside == 0;
+}
+
 } // namespace sml
