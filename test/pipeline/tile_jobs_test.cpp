@@ -1,0 +1,335 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The file-based tiled mode (internal/tile_jobs.h, `sml tiles`): the view test
+// is conservative, a tile's data term is the whole one's bit for bit, and
+// plan + every tile's job + merge write what `sml label` writes; missing,
+// stale and broken results are refused with the tile to rerun.
+#include "sml_program_runner.h"
+
+#include <sml/data_term.h>
+#include <sml/internal/tile_jobs.h>
+#include <sml/io/scene_io.h>
+#include <sml/label_faces.h>
+#include <sml/synth/synthesize.h>
+#include <sml/visibility.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+#include <fstream>
+#include <set>
+
+namespace tile_jobs_test {
+
+namespace fs = std::filesystem;
+
+class Tile_jobs : public ::testing::Test
+{
+protected:
+  static void SetUpTestSuite()
+  {
+    root = new fs::path(fs::temp_directory_path() / ("sml_tile_jobs_" + std::to_string(::getpid())));
+    fs::remove_all(*root);
+    sml::synth::Synth_options o;
+    o.preset = sml::synth::Preset::street;
+    o.faces = 8000;
+    o.views = 6;
+    o.width = 320;
+    o.height = 240;
+    o.seed = 3;
+    sml::synth::synthesize_scene(o, *root / "scene");
+  }
+  static void TearDownTestSuite()
+  {
+    fs::remove_all(*root);
+    delete root;
+  }
+  static fs::path* root;
+};
+fs::path* Tile_jobs::root = nullptr;
+
+/// The tile layout of a scene as `sml label --tile-size N` makes it.
+struct Scene_tiles
+{
+  sml::Scene scene;
+  sml::Triangle_arrays triangles;
+  sml::Face_geometry geometry;
+  sml::Labeling_options options;
+  sml::internal::Tile_job_layout layout;
+
+  Scene_tiles(const fs::path& dir, int tile_size)
+  {
+    scene = sml::read_scene(dir);
+    triangles = sml::make_triangle_arrays(scene.mesh);
+    geometry = sml::compute_face_geometry(scene.mesh, triangles);
+    options.tiling.tile_size = tile_size;
+    sml::Labeling_report report;
+    report.up = sml::labeling_up(options.up, &scene.views);
+    layout = sml::internal::tile_job_layout(triangles, geometry, scene.views, options, report);
+  }
+};
+
+TEST_F(Tile_jobs, ViewTestIsConservativeAndSkips)
+{
+  const Scene_tiles s(*root / "scene", 1);
+  ASSERT_GE(s.layout.num_tiles(), 8u);
+  const sml::Visibility_context visibility(s.triangles);
+  sml::Visibility_options vo;
+  vo.record_subpixel_faces = true;
+  std::size_t skipped = 0;
+  for (std::size_t v = 0; v < s.scene.views.size(); ++v) {
+    for (std::size_t t = 0; t < s.layout.num_tiles(); ++t) skipped += s.layout.view_sees(v, t) ? 0 : 1;
+    // At the camera's resolution and at a quarter of it: every face a pixel or
+    // a sub-pixel record shows is in a tile the view may see.
+    for (const int divisor : {1, 4}) {
+      const sml::Camera& full = s.scene.views[v].camera;
+      const sml::Camera cam = divisor == 1 ? full : full.scaled_to(full.width / divisor, full.height / divisor);
+      const sml::Face_id_buffer buffer = visibility.render(cam, s.scene.views[v].pose, vo);
+      std::set<std::int64_t> seen(buffer.face.begin(), buffer.face.end());
+      for (const auto& r : buffer.subpixel_faces) seen.insert(r.face);
+      for (const std::int64_t f : seen) {
+        if (f < 0 || std::size_t(f) >= s.triangles.num_faces()) continue;  // background
+        EXPECT_TRUE(s.layout.view_sees(v, s.layout.plan.node_tile[f]))
+          << "view " << v << " (1/" << divisor << ") shows face " << f << " of tile " << s.layout.plan.node_tile[f]
+          << ", which the test says it cannot see";
+      }
+    }
+  }
+  // The test is not "every view sees every tile": the street's views skip some.
+  EXPECT_GT(skipped, 0u);
+  // A box behind a camera, and one far to its side, are not seen.
+  const sml::View& view = s.scene.views.front();
+  const Eigen::Vector3d centre = view.pose.center();
+  const Eigen::Vector3d back = view.pose.R.transpose() * Eigen::Vector3d(0, 0, -10);  // 10 units behind
+  EXPECT_FALSE(sml::box_may_be_visible(view.camera, view.pose,
+                                       Eigen::AlignedBox3d(centre + back - Eigen::Vector3d::Ones(),
+                                                           centre + back + Eigen::Vector3d::Ones())));
+  const Eigen::Vector3d side = view.pose.R.transpose() * Eigen::Vector3d(1000, 0, 1);
+  EXPECT_FALSE(sml::box_may_be_visible(view.camera, view.pose,
+                                       Eigen::AlignedBox3d(centre + side - Eigen::Vector3d::Ones(),
+                                                           centre + side + Eigen::Vector3d::Ones())));
+  const Eigen::Vector3d ahead = view.pose.R.transpose() * Eigen::Vector3d(0, 0, 10);
+  EXPECT_TRUE(sml::box_may_be_visible(view.camera, view.pose,
+                                      Eigen::AlignedBox3d(centre + ahead - Eigen::Vector3d::Ones(),
+                                                          centre + ahead + Eigen::Vector3d::Ones())));
+}
+
+TEST_F(Tile_jobs, TileSumsAreTheWholeDataTermBitForBit)
+{
+  const Scene_tiles s(*root / "scene", 1);
+  sml::Data_term_options data;
+  data.count_views = true;
+  const sml::Class_evidence whole = sml::class_evidence_of_triangles(s.triangles, s.scene.views, s.scene.classes, data);
+  const std::size_t C = std::size_t(whole.num_classes), F = s.triangles.num_faces();
+  std::size_t seen_faces = 0;
+  for (std::size_t t = 0; t < s.layout.num_tiles(); ++t) {
+    auto subset = std::make_shared<sml::Data_term_subset>();
+    subset->views.assign(s.scene.views.size(), 0);
+    for (std::size_t v = 0; v < s.scene.views.size(); ++v) subset->views[v] = s.layout.view_sees(v, t) ? 1 : 0;
+    subset->faces.assign(F, 0);
+    for (std::size_t f = 0; f < F; ++f) subset->faces[f] = s.layout.plan.node_tile[f] == t ? 1 : 0;
+    sml::Data_term_options part = data;
+    part.subset = subset;
+    const sml::Class_evidence ev = sml::class_evidence_of_triangles(s.triangles, s.scene.views, s.scene.classes, part);
+    for (std::size_t f = 0; f < F; ++f) {
+      const bool mine = subset->faces[f] != 0;
+      for (std::size_t l = 0; l < C; ++l) {
+        const double expected = mine ? whole.mass[f * C + l] : 0.0;
+        ASSERT_EQ(0, std::memcmp(&ev.mass[f * C + l], &expected, sizeof(double)))
+          << "tile " << t << " face " << f << " class " << l << ": " << ev.mass[f * C + l] << " vs " << expected;
+      }
+      ASSERT_EQ(ev.seen_area[f], mine ? whole.seen_area[f] : 0.f) << "tile " << t << " face " << f;
+      ASSERT_EQ(ev.view_count[f], mine ? whole.view_count[f] : 0u) << "tile " << t << " face " << f;
+      seen_faces += mine && whole.seen(f) ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(seen_faces, F - whole.num_unseen());
+  EXPECT_GT(seen_faces, F / 10);
+}
+
+/// The bytes of a file.
+std::string bytes_of(const fs::path& p)
+{
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+/// report.json's result and parameters without the seconds.
+nlohmann::json comparable(const fs::path& report)
+{
+  std::ifstream in(report);
+  nlohmann::json j = nlohmann::json::parse(in);
+  nlohmann::json out = {{"result", j["result"]}, {"parameters", j["parameters"]}};
+  nlohmann::json flat = out.flatten();
+  for (auto it = flat.begin(); it != flat.end();)
+    it = it.key().find("seconds") != std::string::npos ? flat.erase(it) : std::next(it);
+  return flat.unflatten();
+}
+
+/// Runs `sml <arguments>` with `cwd` as the working folder (the output in `cwd`/sml.log).
+sml_test::Run_result run_sml_in(const fs::path& cwd, const std::string& arguments)
+{
+  const fs::path log = cwd / "sml.log";
+  const std::string command = "cd " + sml_test::quoted(cwd) + " && " + sml_test::quoted(sml_test::sml_program()) +
+                              " " + arguments + " > " + sml_test::quoted(log) + " 2>&1";
+  const int status = std::system(command.c_str());
+  sml_test::Run_result r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.output = sml_test::read_text(log);
+  fs::remove(log);
+  return r;
+}
+
+/// The tiles of a plan in `work`.
+std::size_t plan_tiles(const fs::path& work)
+{
+  std::ifstream in(work / "plan.json");
+  return nlohmann::json::parse(in)["tiles"].get<std::size_t>();
+}
+
+TEST_F(Tile_jobs, PlanRunMergeWritesWhatLabelWrites)
+{
+  ASSERT_TRUE(fs::exists(sml_test::sml_program())) << sml_test::sml_program() << " is not built";
+  const fs::path dir = *root / "same";
+  fs::create_directories(dir / "elsewhere");
+  for (const std::string options : {std::string("--tile-size 1 --face-visibility"), std::string("--tile-size 0"),
+                                    std::string("--tile-size 2 --halo 0 --prior gravity")}) {
+    SCOPED_TRACE(options);
+    fs::remove_all(dir / "label");
+    fs::remove_all(dir / "merged");
+    fs::remove_all(dir / "work");
+    const fs::path scene = *root / "scene";
+    const sml_test::Run_result label = sml_test::run_sml(
+      "--quiet label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(dir / "label") + " " + options,
+      dir);
+    ASSERT_EQ(label.exit_code, 0) << label.output;
+    // Planned with relative paths from `dir`; the jobs start in another folder.
+    const sml_test::Run_result plan = run_sml_in(dir, "tiles plan --work work --scene " + sml_test::quoted(scene) +
+                                                        " --out merged " + options);
+    ASSERT_EQ(plan.exit_code, 0) << plan.output;
+    ASSERT_NE(plan.output.find("sml tiles run"), std::string::npos) << plan.output;
+    ASSERT_TRUE(fs::exists(dir / "work" / "plan.json")) << plan.output;
+    const std::size_t tiles = plan_tiles(dir / "work");
+    if (options.find("--tile-size 0") != std::string::npos) EXPECT_EQ(tiles, 1u);
+    else EXPECT_GE(tiles, 4u);
+    for (std::size_t k = 0; k < tiles; ++k) {
+      const sml_test::Run_result run = sml_test::run_sml(
+        "--quiet tiles run --work " + sml_test::quoted(dir / "work") + " --tile " + std::to_string(k), dir / "elsewhere");
+      ASSERT_EQ(run.exit_code, 0) << run.output;
+    }
+    EXPECT_FALSE(fs::exists(dir / "merged" / "labels.txt")) << "a tile job wrote the outputs";
+    const sml_test::Run_result merge =
+      sml_test::run_sml("--quiet tiles merge --work " + sml_test::quoted(dir / "work"), dir / "elsewhere");
+    ASSERT_EQ(merge.exit_code, 0) << merge.output;
+    for (const char* file : {"labels.txt", "labeled.ply", "labeled.obj"})
+      EXPECT_TRUE(bytes_of(dir / "label" / file) == bytes_of(dir / "merged" / file)) << file << " differs";
+    EXPECT_EQ(comparable(dir / "label" / "report.json"), comparable(dir / "merged" / "report.json"));
+    EXPECT_TRUE(sml_test::temporary_files(dir / "work").empty());
+  }
+}
+
+TEST_F(Tile_jobs, MissingStaleAndBrokenResultsAreRefusedWithTheTileToRerun)
+{
+  const fs::path dir = *root / "refused";
+  fs::create_directories(dir);
+  const fs::path work = dir / "work", out = dir / "out";
+  const std::string plan_args = "--quiet tiles plan --work " + sml_test::quoted(work) + " --scene " +
+                                sml_test::quoted(*root / "scene") + " --out " + sml_test::quoted(out);
+  ASSERT_EQ(sml_test::run_sml(plan_args + " --tile-size 1", dir).exit_code, 0);
+  const std::size_t tiles = plan_tiles(work);
+  ASSERT_GE(tiles, 4u);
+  const auto run_tile = [&](std::size_t k) {
+    return sml_test::run_sml("--quiet tiles run --work " + sml_test::quoted(work) + " --tile " + std::to_string(k), dir);
+  };
+  const auto merge = [&]() { return sml_test::run_sml("--quiet tiles merge --work " + sml_test::quoted(work), dir); };
+  for (std::size_t k = 0; k < tiles; ++k)
+    if (k != 1 && k != 3) ASSERT_EQ(run_tile(k).exit_code, 0);
+
+  // Missing: both named, with the command that reruns one; no output.
+  sml_test::Run_result r = merge();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("no result for tiles 1, 3 of the plan's " + std::to_string(tiles)), std::string::npos)
+    << r.output;
+  EXPECT_NE(r.output.find("sml tiles run --work " + work.string() + " --tile 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "labels.txt"));
+  // A tile that is not the plan's: a usage error.
+  r = run_tile(tiles);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--tile: expected a tile of the plan, 0 to " + std::to_string(tiles - 1)), std::string::npos)
+    << r.output;
+  // Rerun alone, then the merge goes through.
+  ASSERT_EQ(run_tile(1).exit_code, 0);
+  ASSERT_EQ(run_tile(3).exit_code, 0);
+  r = merge();
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "labels.txt"));
+
+  // Truncated: the file is named, with the tile to rerun.
+  const fs::path result = work / "tiles" / "2.tile";
+  const std::string good = bytes_of(result);
+  std::ofstream(result, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() / 2);
+  r = merge();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find(result.string() + ": truncated"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--tile 2"), std::string::npos) << r.output;
+  std::ofstream(result, std::ios::binary | std::ios::trunc) << good;
+  ASSERT_EQ(merge().exit_code, 0);
+
+  // Stale: a plan made again with other options refuses the old results.
+  ASSERT_EQ(sml_test::run_sml(plan_args + " --tile-size 1 --mu3 0.5", dir).exit_code, 0);
+  r = merge();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("made for another plan"), std::string::npos) << r.output;
+
+  // A plan's label options are checked when it is made: exit 2, no plan.
+  r = sml_test::run_sml("--quiet tiles plan --work " + sml_test::quoted(dir / "bad") + " --scene " +
+                          sml_test::quoted(*root / "scene") + " --out x --mu1 -1",
+                        dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad" / "plan.json"));
+  // Global switches go before the command.
+  r = sml_test::run_sml("tiles plan --work " + sml_test::quoted(dir / "bad") + " --scene " +
+                          sml_test::quoted(*root / "scene") + " --out x --threads 2",
+                        dir);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("a switch of the program"), std::string::npos) << r.output;
+}
+
+TEST_F(Tile_jobs, AFailingTileSaysItsIdAndLeavesNothing)
+{
+  // A copy of the scene whose view 0 has a broken likelihood file: the tiles
+  // that read view 0 fail (exit 3, the tile and how to rerun it, no result);
+  // the others succeed.
+  const fs::path dir = *root / "failing";
+  fs::create_directories(dir);
+  fs::copy(*root / "scene", dir / "scene", fs::copy_options::recursive);
+  const sml::Scene scene = sml::read_scene(dir / "scene");
+  std::ofstream(scene.views.front().likelihood_path, std::ios::binary | std::ios::trunc) << "not a npy file";
+  const fs::path work = dir / "work";
+  ASSERT_EQ(sml_test::run_sml("--quiet tiles plan --work " + sml_test::quoted(work) + " --scene " +
+                                sml_test::quoted(dir / "scene") + " --out " + sml_test::quoted(dir / "out") +
+                                " --tile-size 1",
+                              dir)
+              .exit_code,
+            0);
+  const std::size_t tiles = plan_tiles(work);
+  std::size_t failed = 0, succeeded = 0;
+  for (std::size_t k = 0; k < tiles; ++k) {
+    const sml_test::Run_result r =
+      sml_test::run_sml("--quiet tiles run --work " + sml_test::quoted(work) + " --tile " + std::to_string(k), dir);
+    if (r.exit_code == 0) {
+      ++succeeded;
+      continue;
+    }
+    ++failed;
+    EXPECT_EQ(r.exit_code, 3) << r.output;
+    EXPECT_NE(r.output.find("sml: tile " + std::to_string(k) + " failed"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(scene.views.front().likelihood_path.filename().string()), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(work / "tiles" / (std::to_string(k) + ".tile")));
+  }
+  EXPECT_GT(failed, 0u);
+  EXPECT_GT(succeeded, 0u);
+  EXPECT_TRUE(sml_test::temporary_files(work).empty());
+}
+
+} // namespace tile_jobs_test
