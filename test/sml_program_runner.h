@@ -29,10 +29,13 @@ struct Run_result
 };
 
 /// Runs `sml <arguments>` (already shell-quoted); the output goes through a log file in `scratch`.
-inline Run_result run_sml(const std::string& arguments, const std::filesystem::path& scratch)
+/// \param cwd the working folder of the program; empty: the test's
+inline Run_result run_sml(const std::string& arguments, const std::filesystem::path& scratch,
+                          const std::filesystem::path& cwd = {})
 {
   const std::filesystem::path log = scratch / "sml.log";
-  const std::string command = "'" + sml_program().string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
+  const std::string command = (cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ") + "'" +
+                              sml_program().string() + "' " + arguments + " > '" + log.string() + "' 2>&1";
   const int status = std::system(command.c_str());
   Run_result r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -166,20 +166,6 @@ nlohmann::json comparable(const fs::path& report)
   return flat.unflatten();
 }
 
-/// Runs `sml <arguments>` with `cwd` as the working folder (the output in `cwd`/sml.log).
-sml_test::Run_result run_sml_in(const fs::path& cwd, const std::string& arguments)
-{
-  const fs::path log = cwd / "sml.log";
-  const std::string command = "cd " + sml_test::quoted(cwd) + " && " + sml_test::quoted(sml_test::sml_program()) +
-                              " " + arguments + " > " + sml_test::quoted(log) + " 2>&1";
-  const int status = std::system(command.c_str());
-  sml_test::Run_result r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.output = sml_test::read_text(log);
-  fs::remove(log);
-  return r;
-}
-
 /// The tiles of a plan in `work`.
 std::size_t plan_tiles(const fs::path& work)
 {
@@ -204,8 +190,8 @@ TEST_F(Tile_jobs, PlanRunMergeWritesWhatLabelWrites)
       dir);
     ASSERT_EQ(label.exit_code, 0) << label.output;
     // Planned with relative paths from `dir`; the jobs start in another folder.
-    const sml_test::Run_result plan = run_sml_in(dir, "tiles plan --work work --scene " + sml_test::quoted(scene) +
-                                                        " --out merged " + options);
+    const sml_test::Run_result plan = sml_test::run_sml(
+      "tiles plan --work work --scene " + sml_test::quoted(scene) + " --out merged " + options, dir, dir);
     ASSERT_EQ(plan.exit_code, 0) << plan.output;
     ASSERT_NE(plan.output.find("sml tiles run"), std::string::npos) << plan.output;
     ASSERT_TRUE(fs::exists(dir / "work" / "plan.json")) << plan.output;
