@@ -38,18 +38,7 @@
 
 namespace sml {
 
-/// A part of the data term (the tile jobs', doc/scale_out.md): the views read
-/// and the faces whose sums are kept. A face's sums are made of the same
-/// additions in the same order as without a subset, so they are the whole data
-/// term's bit for bit as long as every view that sees the face is read.
-struct Data_term_subset
-{
-  /// One entry per view: read it (1) or not (0, it adds nothing and its
-  /// View_coverage has only its name). Empty: every view.
-  std::vector<std::uint8_t> views;
-  /// One entry per face: keep its sums (1) or leave them zero (0). Empty: every face.
-  std::vector<std::uint8_t> faces;
-};
+struct View_evidence;
 
 struct Data_term_options
 {
@@ -70,8 +59,15 @@ struct Data_term_options
   /// Where each view's face-ID buffer is kept between runs (visibility_cache.h);
   /// null: rendered every time. Data costs and labels are the same bit for bit.
   std::shared_ptr<const Visibility_cache> visibility_cache;
-  /// Only part of the views and faces (Data_term_subset); null: all of them.
-  std::shared_ptr<const Data_term_subset> subset;
+  /// One entry per view: read it (1) or not (0: it adds nothing, and its
+  /// View_coverage has only its name). Empty: every view. (The tile jobs'.)
+  std::vector<std::uint8_t> views_read;
+  /// When set, each view's part of the data term (View_evidence) is handed
+  /// to it in scene order instead of being added: the result's sums stay zero,
+  /// its coverage is filled. Adding the parts with add_view_evidence() in
+  /// scene order gives the data term bit for bit (the tile jobs write them to
+  /// files, the merge adds them). One process only.
+  std::function<void(View_evidence&&)> view_sink;
 };
 
 /// Per-view facts of the accumulation, for the report.
@@ -90,6 +86,22 @@ struct View_coverage
   Visibility_cache_outcome visibility_cache = Visibility_cache_outcome::not_used;
   /// Why its entry was not used (corrupt) or could not be written; empty otherwise.
   std::string visibility_cache_problem;
+};
+
+/// What one view adds to the data term: the facets it sees, each with its
+/// summed class likelihoods and its visible area, in the order of first
+/// appearance in its buffer.
+struct View_evidence
+{
+  std::size_t view = 0;
+  View_coverage coverage;
+  std::vector<std::uint32_t> faces;
+  std::vector<double> mass;  ///< faces.size() x classes
+  std::vector<float> area;   ///< faces.size()
+  /// Some pixel of the view gave a class a score above zero. A view without
+  /// any (all-zero scores, all "unknown" labels) sees no face: its areas are
+  /// not added, so a face seen only by such views counts as unseen.
+  bool has_evidence = false;
 };
 
 /// \f$S_f(l)\f$ for every facet, row-major `num_faces x num_classes`, and the
@@ -111,6 +123,12 @@ struct Class_evidence
   bool seen(std::size_t f) const { return seen_area[f] > 0.f; }
   std::size_t num_unseen() const;
 };
+
+/// Adds one view's part to `evidence` (its sums, areas, view counts when
+/// `evidence.view_count` is not empty, and its coverage), as the data term
+/// adds each view: parts added in scene order give its result bit for bit.
+/// \throws std::invalid_argument for a part that does not fit (view, face or size out of range)
+void add_view_evidence(Class_evidence& evidence, const View_evidence& part);
 
 /// Streams the `views` (at most a few likelihood images in memory at
 /// once, one per TBB worker in flight; each asked of `options.likelihoods`),

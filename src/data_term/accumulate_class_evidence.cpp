@@ -60,40 +60,8 @@ Camera camera_for_image(const View& view, int width, int height, const std::file
 
 namespace {
 
-/// What one view contributes: the facets it sees, each with its summed class
-/// likelihoods, in the order of first appearance in the buffer.
-struct View_contribution
-{
-  std::size_t view = 0;
-  View_coverage coverage;
-  std::vector<std::uint32_t> faces;
-  std::vector<double> mass;  // faces.size() x C
-  std::vector<float> area;   // faces.size()
-  /// Some pixel of the view gave a class a score above zero. A view without
-  /// any (all-zero scores, all "unknown" labels) sees no face: its areas are
-  /// not added, so a face seen only by such views counts as unseen.
-  bool has_evidence = false;
-};
-
-/// Drops from `c` the faces that `kept` leaves out (Data_term_subset::faces),
-/// keeping the others in their order; the view's coverage (what it sees of the
-/// whole mesh) is unchanged.
-void keep_subset_faces(const std::vector<std::uint8_t>& kept, int C, View_contribution& c)
-{
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < c.faces.size(); ++i) {
-    if (!kept[c.faces[i]]) continue;
-    if (n != i) {
-      c.faces[n] = c.faces[i];
-      std::copy_n(c.mass.begin() + std::ptrdiff_t(i * std::size_t(C)), C, c.mass.begin() + std::ptrdiff_t(n * std::size_t(C)));
-      c.area[n] = c.area[i];
-    }
-    ++n;
-  }
-  c.faces.resize(n);
-  c.mass.resize(n * std::size_t(C));
-  c.area.resize(n);
-}
+/// One view's part (data_term.h), as the pipeline moves it.
+using View_contribution = View_evidence;
 
 /// Adds `weight * score(x, y, c)` to `out[c]` for every class, with the
 /// conventions of Likelihood_image::accumulate but in double (uint8 scores
@@ -374,6 +342,30 @@ void decode_evidence(const Message& m, Class_evidence& ev)
 } // namespace
 } // namespace internal
 
+void add_view_evidence(Class_evidence& ev, const View_evidence& c)
+{
+  const std::size_t C = std::size_t(ev.num_classes), F = ev.seen_area.size();
+  const bool fits = c.view < ev.views.size() && c.mass.size() == c.faces.size() * C &&
+                    c.area.size() == c.faces.size() && ev.mass.size() == F * C &&
+                    (ev.view_count.empty() || ev.view_count.size() == F) &&
+                    std::all_of(c.faces.begin(), c.faces.end(), [F](std::uint32_t f) { return f < F; });
+  if (!fits)
+    throw std::invalid_argument("data term: the part of view " + std::to_string(c.view) + " does not fit the evidence (" +
+                                std::to_string(ev.views.size()) + " views, " + std::to_string(F) + " faces, " +
+                                std::to_string(C) + " classes)");
+  // A view without evidence adds nothing, not even the area it sees.
+  for (std::size_t i = 0; c.has_evidence && i < c.faces.size(); ++i) {
+    const std::size_t f = c.faces[i];
+    double* dst = ev.mass.data() + f * C;
+    const double* src = c.mass.data() + i * C;
+    for (std::size_t l = 0; l < C; ++l) dst[l] += src[l];
+    ev.seen_area[f] += c.area[i];
+  }
+  if (c.has_evidence && !ev.view_count.empty())  // its own loop: nothing added to the one above when off
+    for (std::size_t i = 0; i < c.faces.size(); ++i) ev.view_count[c.faces[i]] += c.area[i] > 0.f ? 1 : 0;
+  ev.views[c.view] = c.coverage;
+}
+
 Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num_classes,
                                          const Visibility_context& visibility, const Data_term_options& options)
 {
@@ -391,7 +383,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   Class_evidence ev;
   ev.num_classes = C;
   ev.views.resize(views.size());
-  if (me == 0) {
+  if (me == 0 && !options.view_sink) {  // a sink takes the parts: nothing to add them to
     ev.mass.assign(F * std::size_t(C), 0.0);
     ev.seen_area.assign(F, 0.f);
     if (options.count_views) ev.view_count.assign(F, 0);
@@ -412,12 +404,11 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     pool.push_back(std::move(s));
   };
 
-  const std::shared_ptr<const Data_term_subset>& subset = options.subset;
-  if (subset && ((!subset->views.empty() && subset->views.size() != views.size()) ||
-                 (!subset->faces.empty() && subset->faces.size() != F)))
-    throw std::invalid_argument("data term: the subset has " + std::to_string(subset->views.size()) + " views and " +
-                                std::to_string(subset->faces.size()) + " faces, the scene " +
-                                std::to_string(views.size()) + " and " + std::to_string(F));
+  if (!options.views_read.empty() && options.views_read.size() != views.size())
+    throw std::invalid_argument("data term: views_read has " + std::to_string(options.views_read.size()) +
+                                " entries for " + std::to_string(views.size()) + " views");
+  if (options.view_sink && distributed)
+    throw std::invalid_argument("data term: a view sink runs on one process");
 
   // The mesh's key, once for every view (a few milliseconds per million faces).
   std::optional<Mesh_digest> digest;
@@ -428,7 +419,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     out.view = v;
     const View& view = views[v];
     out.coverage.name = view.name;
-    if (subset && !subset->views.empty() && !subset->views[v]) return;  // not this part's view
+    if (!options.views_read.empty() && !options.views_read[v]) return;  // not this part's view
     std::optional<Likelihood_image> loaded = source->load(v, view, C);
     if (!loaded) return;
     Likelihood_image& image = *loaded;
@@ -450,22 +441,17 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     auto slots = take_slots();
     internal::accumulate_view(image, buffer, C, *slots, out);
     give_slots(std::move(slots));
-    if (subset && !subset->faces.empty()) keep_subset_faces(subset->faces, C, out);
   };
   // Views are added in scene order: the sums do not depend on the threads or
   // the processes. A view without evidence adds nothing, not even the area it sees.
   std::size_t done = 0;
-  const auto add = [&](const internal::View_contribution& c) {
-    for (std::size_t i = 0; c.has_evidence && i < c.faces.size(); ++i) {
-      const std::size_t f = c.faces[i];
-      double* dst = ev.mass.data() + f * C;
-      const double* src = c.mass.data() + i * C;
-      for (int l = 0; l < C; ++l) dst[l] += src[l];
-      ev.seen_area[f] += c.area[i];
+  const auto add = [&](internal::View_contribution& c) {
+    if (options.view_sink) {
+      ev.views[c.view] = c.coverage;
+      options.view_sink(std::move(c));
+    } else {
+      add_view_evidence(ev, c);
     }
-    if (c.has_evidence && options.count_views)  // its own loop: nothing added to the one above when off
-      for (std::size_t i = 0; i < c.faces.size(); ++i) ev.view_count[c.faces[i]] += c.area[i] > 0.f ? 1 : 0;
-    ev.views[c.view] = c.coverage;
     ++done;
     if (options.progress) options.progress(done, views.size());
   };

@@ -84,11 +84,16 @@ Tile_job_layout tile_job_layout(const Triangle_arrays& triangles, const Face_geo
     for (std::size_t t = 0; t < T; ++t)
       layout.sees[v * T + t] = box_may_be_visible(views[v].camera, views[v].pose, layout.boxes[t]) ? 1 : 0;
   });
-  layout.reporter.resize(V);
+  layout.job_of_view.resize(V);
+  std::vector<std::size_t> given(T, 0);
   for (std::size_t v = 0; v < V; ++v) {
-    std::size_t t = 0;
-    while (t < T && !layout.view_sees(v, t)) ++t;
-    layout.reporter[v] = std::uint32_t(t < T ? t : (T > 0 ? v % T : 0));
+    std::size_t best = T;
+    for (std::size_t t = 0; t < T; ++t)
+      if (layout.view_sees(v, t) && (best == T || given[t] < given[best])) best = t;
+    if (best == T)  // it may see no tile: any job will do, the least loaded
+      best = std::size_t(std::min_element(given.begin(), given.end()) - given.begin());
+    layout.job_of_view[v] = std::uint32_t(best);
+    ++given[best];
   }
   return layout;
 }
@@ -101,7 +106,7 @@ void write_tile_plan(const Tile_job_layout& layout, std::size_t num_views, Tile_
   job.tile_views.assign(T, 0);
   for (std::size_t t = 0; t < T; ++t) {
     job.tile_faces[t] = layout.plan.tile_offsets[t + 1] - layout.plan.tile_offsets[t];
-    for (std::size_t v = 0; v < num_views; ++v) job.tile_views[t] += layout.view_sees(v, t) ? 1 : 0;
+    for (std::size_t v = 0; v < num_views; ++v) job.tile_views[t] += layout.job_of_view[v] == t ? 1 : 0;
   }
   // Plain JSON, written by hand: the library does not link a JSON writer for
   // this alone, and the file is a flat record.
@@ -112,7 +117,7 @@ void write_tile_plan(const Tile_job_layout& layout, std::size_t num_views, Tile_
   for (std::size_t t = 0; t < T; ++t) {
     const Cell_coordinates& b = layout.plan.tiles[t];
     out << (t ? ",\n" : "\n") << "    {\"tile\": " << t << ", \"block\": [" << b[0] << ", " << b[1] << ", " << b[2]
-        << "], \"faces\": " << job.tile_faces[t] << ", \"views\": " << job.tile_views[t]
+        << "], \"faces\": " << job.tile_faces[t] << ", \"views_read\": " << job.tile_views[t]
         << ", \"result\": " << json_string((std::filesystem::path("tiles") / (std::to_string(t) + ".tile")).string()) << "}";
   }
   out << "\n  ]\n}\n";
@@ -120,6 +125,39 @@ void write_tile_plan(const Tile_job_layout& layout, std::size_t num_views, Tile_
   job.written = job.work / "tiles.json";
   write_file_atomically(job.written, out.str());
 }
+
+namespace {
+
+/// The header of a tile result: what it is, for which plan, tile and sizes.
+Message tile_result_header(const Tile_job& job, std::size_t tiles, std::size_t faces, int classes,
+                           std::size_t views)
+{
+  Message_writer w;
+  w.string(tile_result_magic).value(tile_result_version).string(job.key);
+  w.value(std::uint64_t(job.tile)).value(std::uint64_t(tiles)).value(std::uint64_t(faces));
+  w.value(std::int32_t(classes)).value(std::uint64_t(views));
+  return w.take();
+}
+
+void write_bytes(std::ostream& out, const Message& bytes)
+{
+  const std::uint64_t n = bytes.size();
+  out.write(reinterpret_cast<const char*>(&n), sizeof n);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+}
+
+/// The next length-prefixed block of `in`, or false at the end of the file.
+bool read_bytes(std::istream& in, Message& bytes, std::uint64_t limit)
+{
+  std::uint64_t n = 0;
+  if (!in.read(reinterpret_cast<char*>(&n), sizeof n)) return false;
+  if (n > limit) throw std::runtime_error("a block longer than the file");
+  bytes.resize(std::size_t(n));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(n))) throw std::runtime_error("cut short");
+  return true;
+}
+
+} // namespace
 
 void run_tile_job(const Triangle_arrays& triangles, const std::vector<View>& views,
                   const std::vector<Class_info>& classes, const Data_term_options& data,
@@ -130,50 +168,37 @@ void run_tile_job(const Triangle_arrays& triangles, const std::vector<View>& vie
   if (K >= T)
     throw Option_error("tile", "expected a tile of the plan, 0 to " + std::to_string(T - 1) + " (" +
                                  std::to_string(T) + " tiles), found " + std::to_string(K));
-  auto subset = std::make_shared<Data_term_subset>();
-  subset->views.assign(V, 0);
-  for (std::size_t v = 0; v < V; ++v) {
-    subset->views[v] = layout.view_sees(v, K) || layout.reporter[v] == K ? 1 : 0;
-    job.views_read += subset->views[v];
-  }
-  subset->faces.assign(triangles.num_faces(), 0);
-  const std::uint32_t* first = layout.plan.tile_nodes.data() + layout.plan.tile_offsets[K];
-  const std::uint32_t* last = layout.plan.tile_nodes.data() + layout.plan.tile_offsets[K + 1];
-  for (const std::uint32_t* f = first; f != last; ++f) subset->faces[*f] = 1;
   Data_term_options part = data;
-  part.subset = subset;
-  const Class_evidence ev = class_evidence_of_triangles(triangles, views, classes, part);
-
-  const std::size_t C = std::size_t(ev.num_classes), n = std::size_t(last - first);
-  job.tile_faces.assign(1, n);
-  std::vector<std::uint32_t> faces(first, last);
-  std::vector<double> mass(n * C);
-  std::vector<float> area(n);
-  std::vector<std::uint32_t> count(ev.view_count.empty() ? 0 : n);
-  for (std::size_t i = 0; i < n; ++i) {
-    std::copy_n(ev.mass.begin() + std::ptrdiff_t(faces[i] * C), C, mass.begin() + std::ptrdiff_t(i * C));
-    area[i] = ev.seen_area[faces[i]];
-    if (!count.empty()) count[i] = ev.view_count[faces[i]];
+  part.views_read.assign(V, 0);
+  for (std::size_t v = 0; v < V; ++v) {
+    part.views_read[v] = layout.job_of_view[v] == K ? 1 : 0;
+    job.views_read += part.views_read[v];
   }
-  std::vector<std::uint64_t> reported;
-  for (std::size_t v = 0; v < V; ++v)
-    if (layout.reporter[v] == K) reported.push_back(v);
-  Message_writer w;
-  w.string(tile_result_magic).value(tile_result_version).string(job.key);
-  w.value(std::uint64_t(K)).value(std::uint64_t(T)).value(std::uint64_t(triangles.num_faces()));
-  w.value(std::int32_t(C)).value(std::uint64_t(V));
-  w.vector(faces).vector(mass).vector(area).vector(count).vector(reported);
-  for (const std::uint64_t v : reported) write_view_coverage(w, ev.views[v]);
-  const Message bytes = w.take();
+  job.tile_faces.assign(1, layout.plan.tile_offsets[K + 1] - layout.plan.tile_offsets[K]);
   create_output_folders(job.work / "tiles");
   job.written = tile_result_path(job.work, K);
-  write_file_atomically(job.written, std::string(bytes.begin(), bytes.end()));
+  // The file: the header, then one block per view of this job, in view order.
+  write_through_temporary(job.written, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    write_bytes(out, tile_result_header(job, T, triangles.num_faces(), int(classes.size()), V));
+    part.view_sink = [&](View_evidence&& e) {
+      if (!part.views_read[e.view]) return;  // another job's view
+      Message_writer w;
+      w.value(std::uint64_t(e.view));
+      write_view_coverage(w, e.coverage);
+      w.value(std::uint8_t(e.has_evidence)).vector(e.faces).vector(e.mass).vector(e.area);
+      write_bytes(out, w.take());
+    };
+    class_evidence_of_triangles(triangles, views, classes, part);
+    out.flush();
+    return bool(out);
+  });
 }
 
 Class_evidence merge_tile_jobs(const Tile_job_layout& layout, std::size_t num_views, int num_classes,
                                bool count_views, Tile_job& job)
 {
-  const std::size_t T = layout.num_tiles(), F = layout.plan.node_tile.size(), C = std::size_t(num_classes);
+  const std::size_t T = layout.num_tiles(), F = layout.plan.node_tile.size();
   job.tiles = T;
   std::vector<std::size_t> missing;
   for (std::size_t t = 0; t < T; ++t)
@@ -185,73 +210,81 @@ Class_evidence merge_tile_jobs(const Tile_job_layout& layout, std::size_t num_vi
                         " (a job that failed or did not run); rerun each alone with: sml tiles run --work " +
                         job.work.string() + " --tile " + std::to_string(missing.front()) +
                         ", then merge again; nothing was written");
-  Class_evidence ev;
-  ev.num_classes = num_classes;
-  ev.mass.assign(F * C, 0.0);
-  ev.seen_area.assign(F, 0.f);
-  if (count_views) ev.view_count.assign(F, 0);
-  ev.views.resize(num_views);
-  std::vector<std::uint8_t> reported(num_views, 0);
+  const auto refuse = [&](std::size_t t, const std::string& what) {
+    throw Input_error(tile_result_path(job.work, t),
+                      what + "; rerun it with: sml tiles run --work " + job.work.string() + " --tile " +
+                        std::to_string(t));
+  };
+  // Every header first, so that a stale or foreign result is found before any work.
+  std::vector<std::uint64_t> offset(T, 0), size(T, 0);
   for (std::size_t t = 0; t < T; ++t) {
     const std::filesystem::path path = tile_result_path(job.work, t);
     std::ifstream in(path, std::ios::binary);
-    const Message bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (!in.good() && !in.eof()) throw Input_error(path, "cannot read the tile result");
-    const auto refuse = [&](const std::string& what) {
-      throw Input_error(path, what + "; rerun it with: sml tiles run --work " + job.work.string() + " --tile " +
-                                std::to_string(t));
-    };
+    size[t] = std::filesystem::file_size(path);
+    Message bytes;
     try {
+      if (!read_bytes(in, bytes, size[t])) refuse(t, "empty");
       Message_reader r(bytes);
-      if (r.string() != tile_result_magic) refuse("not a tile result of sml (its first bytes)");
+      if (r.string() != tile_result_magic) refuse(t, "not a tile result of sml (its first bytes)");
       if (const std::uint32_t version = r.value<std::uint32_t>(); version != tile_result_version)
-        refuse("format version " + std::to_string(version) + ", expected " + std::to_string(tile_result_version));
-      if (r.string() != job.key) refuse("made for another plan (key): the plan was made again since");
+        refuse(t, "format version " + std::to_string(version) + ", expected " + std::to_string(tile_result_version));
+      if (r.string() != job.key) refuse(t, "made for another plan (key): the plan was made again since");
       const std::uint64_t tile = r.value<std::uint64_t>(), tiles = r.value<std::uint64_t>();
-      const std::uint64_t faces_total = r.value<std::uint64_t>();
+      const std::uint64_t faces = r.value<std::uint64_t>();
       const std::int32_t classes = r.value<std::int32_t>();
       const std::uint64_t views = r.value<std::uint64_t>();
-      if (tile != t || tiles != T || faces_total != F || classes != num_classes || views != num_views)
-        refuse("tile " + std::to_string(tile) + " of " + std::to_string(tiles) + ", " + std::to_string(faces_total) +
-               " faces, " + std::to_string(classes) + " classes, " + std::to_string(views) + " views; expected tile " +
-               std::to_string(t) + " of " + std::to_string(T) + ", " + std::to_string(F) + " faces, " +
-               std::to_string(C) + " classes, " + std::to_string(num_views) + " views");
-      const std::vector<std::uint32_t> faces = r.vector<std::uint32_t>();
-      const std::vector<double> mass = r.vector<double>();
-      const std::vector<float> area = r.vector<float>();
-      const std::vector<std::uint32_t> count = r.vector<std::uint32_t>();
-      const std::vector<std::uint64_t> views_reported = r.vector<std::uint64_t>();
-      const std::size_t n = layout.plan.tile_offsets[t + 1] - layout.plan.tile_offsets[t];
-      if (faces.size() != n ||
-          !std::equal(faces.begin(), faces.end(), layout.plan.tile_nodes.begin() + std::ptrdiff_t(layout.plan.tile_offsets[t])))
-        refuse("its faces are not the plan's tile " + std::to_string(t) + " (" + std::to_string(faces.size()) +
-               " faces, the tile has " + std::to_string(n) + ")");
-      if (mass.size() != n * C || area.size() != n || count.size() != (count_views ? n : 0))
-        refuse("sums of " + std::to_string(mass.size()) + " values, " + std::to_string(area.size()) + " areas and " +
-               std::to_string(count.size()) + " view counts for " + std::to_string(n) + " faces and " +
-               std::to_string(C) + " classes");
-      for (std::size_t i = 0; i < n; ++i) {
-        std::copy_n(mass.begin() + std::ptrdiff_t(i * C), C, ev.mass.begin() + std::ptrdiff_t(faces[i] * C));
-        ev.seen_area[faces[i]] = area[i];
-        if (count_views) ev.view_count[faces[i]] = count[i];
-      }
-      for (const std::uint64_t v : views_reported) {
-        if (v >= num_views || layout.reporter[v] != t || reported[v])
-          refuse("it reports view " + std::to_string(v) + ", which the plan gives to tile " +
-                 (v < num_views ? std::to_string(layout.reporter[v]) : std::string("none")));
-        ev.views[v] = read_view_coverage(r);
-        reported[v] = 1;
-      }
-      if (!r.at_end()) refuse("bytes after its contents");
-    } catch (const std::runtime_error& e) {
-      if (dynamic_cast<const Input_error*>(&e)) throw;
-      refuse("truncated (" + std::to_string(bytes.size()) + " bytes)");
+      if (tile != t || tiles != T || faces != F || classes != num_classes || views != num_views)
+        refuse(t, "tile " + std::to_string(tile) + " of " + std::to_string(tiles) + ", " + std::to_string(faces) +
+                    " faces, " + std::to_string(classes) + " classes, " + std::to_string(views) +
+                    " views; expected tile " + std::to_string(t) + " of " + std::to_string(T) + ", " +
+                    std::to_string(F) + " faces, " + std::to_string(num_classes) + " classes, " +
+                    std::to_string(num_views) + " views");
+    } catch (const Input_error&) {
+      throw;
+    } catch (const std::runtime_error&) {
+      refuse(t, "truncated (" + std::to_string(size[t]) + " bytes)");
     }
+    offset[t] = std::uint64_t(in.tellg());
   }
-  for (std::size_t v = 0; v < num_views; ++v)
-    if (!reported[v])
-      throw Input_error(tile_result_path(job.work, layout.reporter[v]),
-                        "does not report view " + std::to_string(v) + ", which the plan gives it");
+  Class_evidence ev;
+  ev.num_classes = num_classes;
+  ev.mass.assign(F * std::size_t(num_classes), 0.0);
+  ev.seen_area.assign(F, 0.f);
+  if (count_views) ev.view_count.assign(F, 0);
+  ev.views.resize(num_views);
+  // The views' parts in scene order, each from its job's file (read on,
+  // block after block: a job's views are in increasing order).
+  View_evidence part;
+  Message bytes;
+  for (std::size_t v = 0; v < num_views; ++v) {
+    const std::size_t t = layout.job_of_view[v];
+    const std::filesystem::path path = tile_result_path(job.work, t);
+    std::ifstream in(path, std::ios::binary);
+    in.seekg(std::streamoff(offset[t]));
+    try {
+      if (!read_bytes(in, bytes, size[t])) refuse(t, "ends before view " + std::to_string(v) + ", one of its views");
+      Message_reader r(bytes);
+      part.view = std::size_t(r.value<std::uint64_t>());
+      if (part.view != v)
+        refuse(t, "holds view " + std::to_string(part.view) + " where the plan has view " + std::to_string(v));
+      part.coverage = read_view_coverage(r);
+      part.has_evidence = r.value<std::uint8_t>() != 0;
+      part.faces = r.vector<std::uint32_t>();
+      part.mass = r.vector<double>();
+      part.area = r.vector<float>();
+      if (!r.at_end()) refuse(t, "the block of view " + std::to_string(v) + " is longer than its contents");
+      add_view_evidence(ev, part);
+    } catch (const Input_error&) {
+      throw;
+    } catch (const std::invalid_argument& e) {
+      refuse(t, "the part of view " + std::to_string(v) + " does not fit the scene (" + e.what() + ")");
+    } catch (const std::runtime_error&) {
+      refuse(t, "truncated (" + std::to_string(size[t]) + " bytes)");
+    }
+    offset[t] = std::uint64_t(in.tellg());
+  }
+  for (std::size_t t = 0; t < T; ++t)
+    if (offset[t] != size[t]) refuse(t, "bytes after the views the plan gives it");
   return ev;
 }
 

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstring>
+#include <algorithm>
 #include <fstream>
 #include <set>
 
@@ -114,37 +115,54 @@ TEST_F(Tile_jobs, ViewTestIsConservativeAndSkips)
                                                           centre + ahead + Eigen::Vector3d::Ones())));
 }
 
-TEST_F(Tile_jobs, TileSumsAreTheWholeDataTermBitForBit)
+TEST_F(Tile_jobs, ViewPartsAddUpToTheWholeDataTermBitForBit)
 {
   const Scene_tiles s(*root / "scene", 1);
   sml::Data_term_options data;
   data.count_views = true;
   const sml::Class_evidence whole = sml::class_evidence_of_triangles(s.triangles, s.scene.views, s.scene.classes, data);
-  const std::size_t C = std::size_t(whole.num_classes), F = s.triangles.num_faces();
-  std::size_t seen_faces = 0;
-  for (std::size_t t = 0; t < s.layout.num_tiles(); ++t) {
-    auto subset = std::make_shared<sml::Data_term_subset>();
-    subset->views.assign(s.scene.views.size(), 0);
-    for (std::size_t v = 0; v < s.scene.views.size(); ++v) subset->views[v] = s.layout.view_sees(v, t) ? 1 : 0;
-    subset->faces.assign(F, 0);
-    for (std::size_t f = 0; f < F; ++f) subset->faces[f] = s.layout.plan.node_tile[f] == t ? 1 : 0;
-    sml::Data_term_options part = data;
-    part.subset = subset;
-    const sml::Class_evidence ev = sml::class_evidence_of_triangles(s.triangles, s.scene.views, s.scene.classes, part);
-    for (std::size_t f = 0; f < F; ++f) {
-      const bool mine = subset->faces[f] != 0;
-      for (std::size_t l = 0; l < C; ++l) {
-        const double expected = mine ? whole.mass[f * C + l] : 0.0;
-        ASSERT_EQ(0, std::memcmp(&ev.mass[f * C + l], &expected, sizeof(double)))
-          << "tile " << t << " face " << f << " class " << l << ": " << ev.mass[f * C + l] << " vs " << expected;
-      }
-      ASSERT_EQ(ev.seen_area[f], mine ? whole.seen_area[f] : 0.f) << "tile " << t << " face " << f;
-      ASSERT_EQ(ev.view_count[f], mine ? whole.view_count[f] : 0u) << "tile " << t << " face " << f;
-      seen_faces += mine && whole.seen(f) ? 1 : 0;
-    }
+  const std::size_t C = std::size_t(whole.num_classes), F = s.triangles.num_faces(), V = s.scene.views.size();
+  // The plan gives every view to one job, a job of a tile the view may see; the jobs share them evenly.
+  std::vector<std::size_t> given(s.layout.num_tiles(), 0);
+  for (std::size_t v = 0; v < V; ++v) {
+    ASSERT_LT(s.layout.job_of_view[v], s.layout.num_tiles());
+    EXPECT_TRUE(s.layout.view_sees(v, s.layout.job_of_view[v])) << "view " << v;
+    ++given[s.layout.job_of_view[v]];
   }
-  EXPECT_EQ(seen_faces, F - whole.num_unseen());
-  EXPECT_GT(seen_faces, F / 10);
+  EXPECT_LE(*std::max_element(given.begin(), given.end()), 1u) << "6 views, at least 8 tiles: one view per job";
+  // Every job's parts (its views only), then added in view order.
+  std::vector<sml::View_evidence> parts(V);
+  for (std::size_t t = 0; t < s.layout.num_tiles(); ++t) {
+    sml::Data_term_options part = data;
+    part.views_read.assign(V, 0);
+    for (std::size_t v = 0; v < V; ++v) part.views_read[v] = s.layout.job_of_view[v] == t ? 1 : 0;
+    part.view_sink = [&](sml::View_evidence&& e) {
+      if (part.views_read[e.view]) parts[e.view] = std::move(e);
+    };
+    const sml::Class_evidence ev = sml::class_evidence_of_triangles(s.triangles, s.scene.views, s.scene.classes, part);
+    EXPECT_TRUE(ev.mass.empty()) << "a sink takes the parts: nothing is added";
+  }
+  sml::Class_evidence sum;
+  sum.num_classes = int(C);
+  sum.mass.assign(F * C, 0.0);
+  sum.seen_area.assign(F, 0.f);
+  sum.view_count.assign(F, 0);
+  sum.views.resize(V);
+  for (const sml::View_evidence& p : parts) sml::add_view_evidence(sum, p);
+  ASSERT_EQ(0, std::memcmp(sum.mass.data(), whole.mass.data(), F * C * sizeof(double)));
+  ASSERT_EQ(0, std::memcmp(sum.seen_area.data(), whole.seen_area.data(), F * sizeof(float)));
+  EXPECT_EQ(sum.view_count, whole.view_count);
+  for (std::size_t v = 0; v < V; ++v) {
+    EXPECT_EQ(sum.views[v].visible_faces, whole.views[v].visible_faces) << "view " << v;
+    EXPECT_EQ(sum.views[v].covered_pixels, whole.views[v].covered_pixels) << "view " << v;
+  }
+  EXPECT_GT(F - whole.num_unseen(), F / 10);
+  // A part that does not fit is refused.
+  sml::View_evidence bad = parts.front();
+  bad.faces.push_back(std::uint32_t(F));
+  bad.area.push_back(1.f);
+  bad.mass.resize(bad.mass.size() + C, 1.0);
+  EXPECT_THROW(sml::add_view_evidence(sum, bad), std::invalid_argument);
 }
 
 /// The bytes of a file.
@@ -250,14 +268,27 @@ TEST_F(Tile_jobs, MissingStaleAndBrokenResultsAreRefusedWithTheTileToRerun)
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "labels.txt"));
 
-  // Truncated: the file is named, with the tile to rerun.
-  const fs::path result = work / "tiles" / "2.tile";
+  // Cut short (the largest result, in the middle of a view's part): the file is named, with the tile to rerun.
+  std::size_t largest = 0;
+  for (std::size_t k = 1; k < tiles; ++k)
+    if (fs::file_size(work / "tiles" / (std::to_string(k) + ".tile")) >
+        fs::file_size(work / "tiles" / (std::to_string(largest) + ".tile")))
+      largest = k;
+  const fs::path result = work / "tiles" / (std::to_string(largest) + ".tile");
   const std::string good = bytes_of(result);
-  std::ofstream(result, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() / 2);
+  ASSERT_GT(good.size(), 10000u) << "the largest job holds a view";
+  std::ofstream(result, std::ios::binary | std::ios::trunc) << good.substr(0, good.size() / 2 + 3);
   r = merge();
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find(result.string() + ": truncated"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("--tile 2"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sml tiles run --work " + work.string() + " --tile " + std::to_string(largest)),
+            std::string::npos)
+    << r.output;
+  // A byte too many: refused too.
+  std::ofstream(result, std::ios::binary | std::ios::trunc) << good << 'x';
+  r = merge();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find(result.string() + ": "), std::string::npos) << r.output;
   std::ofstream(result, std::ios::binary | std::ios::trunc) << good;
   ASSERT_EQ(merge().exit_code, 0);
 
@@ -283,8 +314,8 @@ TEST_F(Tile_jobs, MissingStaleAndBrokenResultsAreRefusedWithTheTileToRerun)
 
 TEST_F(Tile_jobs, AFailingTileSaysItsIdAndLeavesNothing)
 {
-  // A copy of the scene whose view 0 has a broken likelihood file: the tiles
-  // that read view 0 fail (exit 3, the tile and how to rerun it, no result);
+  // A copy of the scene whose view 0 has a broken likelihood file: the job
+  // that reads view 0 fails (exit 3, the tile and how to rerun it, no result);
   // the others succeed.
   const fs::path dir = *root / "failing";
   fs::create_directories(dir);
@@ -313,7 +344,7 @@ TEST_F(Tile_jobs, AFailingTileSaysItsIdAndLeavesNothing)
     EXPECT_NE(r.output.find(scene.views.front().likelihood_path.filename().string()), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(work / "tiles" / (std::to_string(k) + ".tile")));
   }
-  EXPECT_GT(failed, 0u);
+  EXPECT_EQ(failed, 1u) << "view 0 is read by one job";
   EXPECT_GT(succeeded, 0u);
   EXPECT_TRUE(sml_test::temporary_files(work).empty());
 }

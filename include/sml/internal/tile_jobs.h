@@ -8,15 +8,18 @@
 /// Not part of the stable API.
 ///
 /// The tiles are the tiled solve's (labeling_tile_plan: blocks of the local
-/// prior's lattice cells, one tile when the labeling is untiled). A tile job
-/// computes the data term of its tile's faces only: it reads the views that
-/// may see the tile (box_may_be_visible on the box of the tile's faces), renders
-/// each against the whole mesh (every occluder), keeps its faces' sums and
-/// writes them to `WORK/tiles/K.tile`. A face's sums are the additions of the
-/// views that see it in scene order, as in one run, so the merged data term is
-/// the untiled one bit for bit; the merge then runs the rest of the stage
-/// sequence (run_labeling), so `sml tiles merge` writes what `sml label` with
-/// the same options writes.
+/// prior's lattice cells, one tile when the labeling is untiled). The plan
+/// gives every view to one tile's job: a tile the view may see
+/// (box_may_be_visible on the box of the tile's faces), the one with the
+/// fewest views so far, so that the jobs share the views evenly and each view
+/// is read once. A job reads its views, renders each against the whole mesh
+/// (every occluder) and writes each view's part of the data term
+/// (View_evidence: the faces it sees, their sums and areas) to
+/// `WORK/tiles/K.tile`. The merge adds the parts in scene view order
+/// (add_view_evidence), the additions of one run, so its data term is the
+/// untiled one bit for bit; it then runs the rest of the stage sequence
+/// (run_labeling), so `sml tiles merge` writes what `sml label` with the same
+/// options writes.
 
 #include <sml/data_term.h>
 #include <sml/labeling_options.h>
@@ -48,7 +51,7 @@ struct Tile_job
   // Filled by the step:
   std::size_t tiles = 0;                    ///< tiles of the plan
   std::vector<std::size_t> tile_faces;      ///< faces of every tile
-  std::vector<std::size_t> tile_views;      ///< views that may see every tile (plan) or the job's (run)
+  std::vector<std::size_t> tile_views;      ///< views given to every tile's job
   std::size_t views_read = 0;               ///< run: views the job read
   std::filesystem::path written;            ///< run: the result file; plan: tiles.json
 };
@@ -61,9 +64,11 @@ struct Tile_job_layout
   std::vector<Eigen::AlignedBox3d> boxes;
   /// Per view and tile (view-major), whether the view may see the tile.
   std::vector<std::uint8_t> sees;
-  /// Per view, the tile whose job reports the view's coverage (the first tile
-  /// it may see, else view mod tiles): every view is read by at least one job.
-  std::vector<std::uint32_t> reporter;
+  /// Per view, the tile whose job reads it: among the tiles it may see, the
+  /// one with the fewest views so far (ties: the lowest), in view order; a
+  /// view that may see none goes to the job with the fewest views. A function
+  /// of the scene and the plan only.
+  std::vector<std::uint32_t> job_of_view;
 
   std::size_t num_tiles() const { return plan.tiles.size(); }
   bool view_sees(std::size_t view, std::size_t tile) const { return sees[view * num_tiles() + tile] != 0; }
@@ -79,16 +84,16 @@ Tile_job_layout tile_job_layout(const Triangle_arrays& triangles, const Face_geo
 /// views, the key) and fills `job`.
 void write_tile_plan(const Tile_job_layout& layout, std::size_t num_views, Tile_job& job);
 
-/// Step::run: the data term of tile `job.tile` (its faces' sums), written to
-/// `job.work / "tiles" / "K.tile"` through a temporary (a job that fails
-/// leaves nothing).
+/// Step::run: the parts of the data term of the views given to tile
+/// `job.tile`, written to `job.work / "tiles" / "K.tile"` through a temporary
+/// (a job that fails leaves nothing).
 /// \throws Option_error when the tile is not one of the plan's
 void run_tile_job(const Triangle_arrays& triangles, const std::vector<View>& views,
                   const std::vector<Class_info>& classes, const Data_term_options& data,
                   const Tile_job_layout& layout, Tile_job& job);
 
-/// Step::merge: every tile's result read back, checked (key, tile, faces,
-/// sizes) and assembled into the whole data term.
+/// Step::merge: every tile's result read back, checked (key, tile, views,
+/// sizes) and its views' parts added in scene view order: the whole data term.
 /// \throws Input_error naming every tile without a result (with the command
 /// that reruns it), or the file and field of a result that does not fit
 Class_evidence merge_tile_jobs(const Tile_job_layout& layout, std::size_t num_views, int num_classes,
