@@ -207,7 +207,7 @@ TEST_F(Tile_jobs, PlanRunMergeWritesWhatLabelWrites)
       "--quiet label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(dir / "label") + " " + options,
       dir);
     ASSERT_EQ(label.exit_code, 0) << label.output;
-    // Planned with relative paths from `dir`; the jobs start in another folder.
+    // Planned with relative paths from `dir`; the jobs start in another folder, with 1 or 2 threads.
     const sml_test::Run_result plan = sml_test::run_sml(
       "tiles plan --work work --scene " + sml_test::quoted(scene) + " --out merged " + options, dir, dir);
     ASSERT_EQ(plan.exit_code, 0) << plan.output;
@@ -218,7 +218,9 @@ TEST_F(Tile_jobs, PlanRunMergeWritesWhatLabelWrites)
     else EXPECT_GE(tiles, 4u);
     for (std::size_t k = 0; k < tiles; ++k) {
       const sml_test::Run_result run = sml_test::run_sml(
-        "--quiet tiles run --work " + sml_test::quoted(dir / "work") + " --tile " + std::to_string(k), dir / "elsewhere");
+        "--quiet --threads " + std::to_string(1 + k % 2) + " tiles run --work " + sml_test::quoted(dir / "work") +
+          " --tile " + std::to_string(k),
+        dir / "elsewhere");
       ASSERT_EQ(run.exit_code, 0) << run.output;
     }
     EXPECT_FALSE(fs::exists(dir / "merged" / "labels.txt")) << "a tile job wrote the outputs";
