@@ -18,6 +18,14 @@ if(SML_BENCH_SOLVER)
   set_tests_properties(bench_alpha_expansion_20k PROPERTIES LABELS bench)
 endif()
 
+# bench_seam_agreement --scene S --reference REF/labels.txt A/labels.txt ...: label
+# agreement with a reference run by face count and area, binned by the distance
+# to the tile seams (issue 15, tools/scale_out/bench_seam_agreement.py). It needs
+# a scene and labeled runs of it, so it has no smoke run in ctest.
+add_executable(bench_seam_agreement bench_seam_agreement.cpp)
+target_link_libraries(bench_seam_agreement PRIVATE sml CLI11::CLI11)
+sml_precompiled_headers(bench_seam_agreement program)
+
 # sml bench: the label pipeline stage by stage on synthesized street scenes
 # (doc/performance.md); the smoke run uses three tiny sizes so that the ratios,
 # the scaling fit, the solver comparison and the `sml label` cross-check all run.
