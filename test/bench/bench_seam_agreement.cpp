@@ -5,7 +5,7 @@
 // of the tile plan.
 //
 //   bench_seam_agreement --scene SCENE --reference REF/labels.txt OTHER/labels.txt ...
-//       [--tile-size auto|N] [--cell-fraction F | --cell-size S] [--up X Y Z] [--json]
+//       [--seen VOID/labels.txt] [--tile-size auto|N] [--cell-fraction F | --cell-size S] [--up X Y Z] [--json]
 //
 // The scene is read as `sml label` reads it (sml::read_scene), the face
 // geometry is the program's (compute_face_geometry of the mesh and its
@@ -22,8 +22,11 @@
 //
 // Per labels file: agreement with the reference by face count and by face
 // area, overall and in the bins 0, 1, 2-3, 4-7, 8-15, 16-31, 32+ hops; the
-// worst bin (lowest agreement) by count and by area. A table, or JSON with
-// --json. A benchmark that prints figures, not a test: it is not registered
+// worst bin (lowest agreement) by count and by area. With --seen (the
+// labels.txt of an `sml label --unseen void` run, whose -1 faces are those no
+// view with evidence sees) the same figures over the seen faces too: an unseen
+// face has a uniform data cost, so its label is decided by the smoothness term
+// alone and often ties. A table, or JSON with --json. A benchmark that prints figures, not a test: it is not registered
 // with ctest.
 
 #include <sml/error.h>
@@ -143,39 +146,58 @@ struct Agreement_count
   double by_area() const { return area > 0.0 ? agreeing_area / area : 1.0; }
 };
 
-struct File_agreement
+/// Agreement over some faces: overall and per distance bin.
+struct Binned_agreement
 {
-  std::string path;
   Agreement_count overall;
-  std::vector<Agreement_count> bins;
+  std::vector<Agreement_count> bins = std::vector<Agreement_count>(distance_bins().size());
   std::size_t worst_by_count = 0, worst_by_area = 0;  ///< bin indices, among the non-empty bins
-};
 
-File_agreement agreement(const std::string& path, const std::vector<int>& reference, const std::vector<int>& labels,
-                         const std::vector<double>& areas, const std::vector<std::size_t>& face_bin)
-{
-  File_agreement a;
-  a.path = path;
-  a.bins.resize(distance_bins().size());
-  for (std::size_t f = 0; f < labels.size(); ++f) {
-    Agreement_count& b = a.bins[face_bin[f]];
-    const bool same = labels[f] == reference[f];
-    for (Agreement_count* c : {&b, &a.overall}) {
+  void add(std::size_t bin, bool same, double area)
+  {
+    for (Agreement_count* c : {&bins[bin], &overall}) {
       ++c->faces;
-      c->area += areas[f];
+      c->area += area;
       if (same) {
         ++c->agreeing_faces;
-        c->agreeing_area += areas[f];
+        c->agreeing_area += area;
       }
     }
   }
-  bool first = true;
-  for (std::size_t b = 0; b < a.bins.size(); ++b) {
-    if (a.bins[b].faces == 0) continue;
-    if (first || a.bins[b].by_count() < a.bins[a.worst_by_count].by_count()) a.worst_by_count = b;
-    if (first || a.bins[b].by_area() < a.bins[a.worst_by_area].by_area()) a.worst_by_area = b;
-    first = false;
+
+  void find_worst()
+  {
+    bool first = true;
+    for (std::size_t b = 0; b < bins.size(); ++b) {
+      if (bins[b].faces == 0) continue;
+      if (first || bins[b].by_count() < bins[worst_by_count].by_count()) worst_by_count = b;
+      if (first || bins[b].by_area() < bins[worst_by_area].by_area()) worst_by_area = b;
+      first = false;
+    }
   }
+};
+
+struct File_agreement
+{
+  std::string path;
+  Binned_agreement all;   ///< every face
+  Binned_agreement seen;  ///< the faces some view with evidence sees (with --seen; else empty)
+};
+
+/// `seen`: empty, or per face whether a view with evidence sees it.
+File_agreement agreement(const std::string& path, const std::vector<int>& reference, const std::vector<int>& labels,
+                         const std::vector<double>& areas, const std::vector<std::size_t>& face_bin,
+                         const std::vector<bool>& seen)
+{
+  File_agreement a;
+  a.path = path;
+  for (std::size_t f = 0; f < labels.size(); ++f) {
+    const bool same = labels[f] == reference[f];
+    a.all.add(face_bin[f], same, areas[f]);
+    if (!seen.empty() && seen[f]) a.seen.add(face_bin[f], same, areas[f]);
+  }
+  a.all.find_worst();
+  a.seen.find_worst();
   return a;
 }
 
@@ -220,6 +242,7 @@ int main(int argc, char** argv)
   std::string tile_size = "auto";
   sml::Labeling_options o;
   std::vector<double> up;
+  std::filesystem::path seen_path;
   bool json = false;
   app.add_option("--scene", scene_dir, "Scene folder (the one the labels were computed on)")->required();
   app.add_option("--reference", reference_path, "labels.txt of the reference run (the untiled one)")->required();
@@ -230,6 +253,10 @@ int main(int argc, char** argv)
   app.add_option("--cell-fraction", o.local.cell_fraction, "As `sml label --cell-fraction`")
     ->excludes(cs)
     ->capture_default_str();
+  app.add_option("--seen", seen_path,
+                 "labels.txt of an `sml label --unseen void` run of this scene: its -1 faces are the unseen ones; "
+                 "agreement is then also given over the seen faces")
+    ->check(CLI::ExistingFile);
   app.add_option("--up", up, "As `sml label --up` (default: from the cameras)")->expected(3);
   app.add_flag("--json", json, "Print JSON instead of a table");
   CLI11_PARSE(app, argc, argv);
@@ -277,32 +304,53 @@ int main(int argc, char** argv)
     const double setup_seconds = seconds_since(t0);
 
     const std::vector<int> reference = sml::read_face_labels(reference_path, F);
+    std::vector<bool> seen;
+    std::size_t seen_faces = 0;
+    if (!seen_path.empty()) {
+      const std::vector<int> void_labels = sml::read_face_labels(seen_path, F);
+      seen.resize(F);
+      for (std::size_t f = 0; f < F; ++f) {
+        seen[f] = void_labels[f] >= 0;
+        seen_faces += seen[f] ? 1 : 0;
+      }
+    }
     std::vector<File_agreement> files;
     for (const std::filesystem::path& p : label_paths)
-      files.push_back(agreement(p.string(), reference, sml::read_face_labels(p, F), geometry.areas, face_bin));
+      files.push_back(agreement(p.string(), reference, sml::read_face_labels(p, F), geometry.areas, face_bin, seen));
 
     const std::vector<Distance_bin>& bins = distance_bins();
     if (json) {
-      std::printf("{\"scene\": %s, \"faces\": %zu, \"edges\": %zu, \"reference\": %s,\n", json_string(scene_dir.string()).c_str(),
-                  F, geometry.adjacency.size(), json_string(reference_path.string()).c_str());
+      const auto print_binned = [&](const Binned_agreement& b) {
+        std::printf("{\"overall\": ");
+        print_json_count(b.overall);
+        std::printf(",\n    \"bins\": [");
+        for (std::size_t k = 0; k < b.bins.size(); ++k) {
+          std::printf("%s\n     ", k ? "," : "");
+          print_json_count(b.bins[k]);
+        }
+        std::printf("],\n    \"worst_bin_by_count\": %s, \"worst_bin_by_area\": %s}",
+                    json_string(bins[b.worst_by_count].name).c_str(), json_string(bins[b.worst_by_area].name).c_str());
+      };
+      std::printf("{\"scene\": %s, \"faces\": %zu, \"edges\": %zu, \"reference\": %s, \"seen_from\": %s,\n",
+                  json_string(scene_dir.string()).c_str(), F, geometry.adjacency.size(),
+                  json_string(reference_path.string()).c_str(),
+                  seen.empty() ? "null" : json_string(seen_path.string()).c_str());
+      std::printf(" \"seen_faces\": %zu,\n", seen_faces);
       std::printf(" \"tiling\": {\"tile_size\": %d, \"tiles\": %zu, \"seam_faces\": %zu, \"largest_distance\": %u, "
                   "\"unreached_faces\": %zu},\n",
-                  plan->tile_size, plan->num_tiles(), seam_faces,
-                  largest_distance, unreached_faces);
+                  plan->tile_size, plan->num_tiles(), seam_faces, largest_distance, unreached_faces);
       std::printf(" \"bins\": [");
       for (std::size_t b = 0; b < bins.size(); ++b) std::printf("%s%s", b ? ", " : "", json_string(bins[b].name).c_str());
       std::printf("],\n \"setup_seconds\": %.3f,\n \"files\": [", setup_seconds);
       for (std::size_t i = 0; i < files.size(); ++i) {
-        const File_agreement& a = files[i];
-        std::printf("%s\n  {\"path\": %s, \"overall\": ", i ? "," : "", json_string(a.path).c_str());
-        print_json_count(a.overall);
-        std::printf(",\n   \"bins\": [");
-        for (std::size_t b = 0; b < a.bins.size(); ++b) {
-          std::printf("%s\n    ", b ? "," : "");
-          print_json_count(a.bins[b]);
-        }
-        std::printf("],\n   \"worst_bin_by_count\": %s, \"worst_bin_by_area\": %s}",
-                    json_string(bins[a.worst_by_count].name).c_str(), json_string(bins[a.worst_by_area].name).c_str());
+        std::printf("%s\n  {\"path\": %s,\n   \"all\": ", i ? "," : "", json_string(files[i].path).c_str());
+        print_binned(files[i].all);
+        std::printf(",\n   \"seen\": ");
+        if (seen.empty())
+          std::printf("null");
+        else
+          print_binned(files[i].seen);
+        std::printf("}");
       }
       std::printf("]}\n");
       return 0;
@@ -314,22 +362,33 @@ int main(int argc, char** argv)
                 scene_dir.string().c_str(), F, geometry.adjacency.size(), plan->tile_size, plan->num_tiles(),
                 seam_faces, largest_distance, unreached_faces, setup_seconds);
     std::printf("reference %s\n", reference_path.string().c_str());
-    std::printf("%-16s", "hops");
+    if (!seen.empty()) std::printf("seen faces (from %s): %zu\n", seen_path.string().c_str(), seen_faces);
+    const auto print_counts = [&](const char* what, const Binned_agreement& b) {
+      std::printf("%-18s", (std::string(what) + " faces").c_str());
+      for (const Agreement_count& c : b.bins) std::printf(" %10zu", c.faces);
+      std::printf(" %10zu\n%-18s", b.overall.faces, (std::string(what) + " area %").c_str());
+      for (const Agreement_count& c : b.bins) std::printf(" %10.3f", 100.0 * c.area / b.overall.area);
+      std::printf(" %10.3f\n", 100.0);
+    };
+    const auto print_agreement = [&](const char* what, const Binned_agreement& b) {
+      std::printf("%-18s", (std::string("  ") + what + " by count %").c_str());
+      for (const Agreement_count& c : b.bins) std::printf(" %10.4f", 100.0 * c.by_count());
+      std::printf(" %10.4f\n%-18s", 100.0 * b.overall.by_count(), (std::string("  ") + what + " by area %").c_str());
+      for (const Agreement_count& c : b.bins) std::printf(" %10.4f", 100.0 * c.by_area());
+      std::printf(" %10.4f\n%-18s", 100.0 * b.overall.by_area(), (std::string("  ") + what + " differing").c_str());
+      for (const Agreement_count& c : b.bins) std::printf(" %10zu", c.faces - c.agreeing_faces);
+      std::printf(" %10zu\n  %s worst bin: %s by count, %s by area\n", b.overall.faces - b.overall.agreeing_faces,
+                  what, bins[b.worst_by_count].name.c_str(), bins[b.worst_by_area].name.c_str());
+    };
+    std::printf("%-18s", "hops");
     for (const Distance_bin& b : bins) std::printf(" %10s", b.name.c_str());
-    std::printf(" %10s\n%-16s", "all", "faces");
-    for (const Agreement_count& c : files.front().bins) std::printf(" %10zu", c.faces);
-    std::printf(" %10zu\n%-16s", files.front().overall.faces, "area share %");
-    for (const Agreement_count& c : files.front().bins) std::printf(" %10.3f", 100.0 * c.area / files.front().overall.area);
-    std::printf(" %10.3f\n", 100.0);
+    std::printf(" %10s\n", "all");
+    print_counts("all", files.front().all);
+    if (!seen.empty()) print_counts("seen", files.front().seen);
     for (const File_agreement& a : files) {
-      std::printf("%s\n%-16s", a.path.c_str(), "  by count %");
-      for (const Agreement_count& c : a.bins) std::printf(" %10.4f", 100.0 * c.by_count());
-      std::printf(" %10.4f\n%-16s", 100.0 * a.overall.by_count(), "  by area %");
-      for (const Agreement_count& c : a.bins) std::printf(" %10.4f", 100.0 * c.by_area());
-      std::printf(" %10.4f\n%-16s", 100.0 * a.overall.by_area(), "  differing");
-      for (const Agreement_count& c : a.bins) std::printf(" %10zu", c.faces - c.agreeing_faces);
-      std::printf(" %10zu\n  worst bin: %s by count, %s by area\n", a.overall.faces - a.overall.agreeing_faces,
-                  bins[a.worst_by_count].name.c_str(), bins[a.worst_by_area].name.c_str());
+      std::printf("%s\n", a.path.c_str());
+      print_agreement("all", a.all);
+      if (!seen.empty()) print_agreement("seen", a.seen);
     }
     return 0;
   } catch (const std::exception& e) {
