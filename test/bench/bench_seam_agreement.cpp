@@ -18,7 +18,7 @@
 // another tile; every other face's distance is its number of edge hops over
 // the face adjacency to the nearest seam face (multi-source breadth-first
 // search). Faces whose connected component has no seam face are counted in the
-// last bin and reported apart ("unreached").
+// last bin and also reported apart ("unreached").
 //
 // Per labels file: agreement with the reference by face count and by face
 // area, overall and in the bins 0, 1, 2-3, 4-7, 8-15, 16-31, 32+ hops; the
@@ -151,11 +151,13 @@ struct Binned_agreement
 {
   Agreement_count overall;
   std::vector<Agreement_count> bins = std::vector<Agreement_count>(distance_bins().size());
+  Agreement_count unreached;  ///< the faces of components without a seam face (also in the last bin)
   std::size_t worst_by_count = 0, worst_by_area = 0;  ///< bin indices, among the non-empty bins
 
-  void add(std::size_t bin, bool same, double area)
+  void add(std::size_t bin, bool same, double area, bool is_unreached)
   {
-    for (Agreement_count* c : {&bins[bin], &overall}) {
+    for (Agreement_count* c : {&bins[bin], &overall, is_unreached ? &unreached : nullptr}) {
+      if (!c) continue;
       ++c->faces;
       c->area += area;
       if (same) {
@@ -186,15 +188,15 @@ struct File_agreement
 
 /// `seen`: empty, or per face whether a view with evidence sees it.
 File_agreement agreement(const std::string& path, const std::vector<int>& reference, const std::vector<int>& labels,
-                         const std::vector<double>& areas, const std::vector<std::size_t>& face_bin,
-                         const std::vector<bool>& seen)
+                         const std::vector<double>& areas, const std::vector<std::uint32_t>& distance,
+                         const std::vector<std::size_t>& face_bin, const std::vector<bool>& seen)
 {
   File_agreement a;
   a.path = path;
   for (std::size_t f = 0; f < labels.size(); ++f) {
     const bool same = labels[f] == reference[f];
-    a.all.add(face_bin[f], same, areas[f]);
-    if (!seen.empty() && seen[f]) a.seen.add(face_bin[f], same, areas[f]);
+    a.all.add(face_bin[f], same, areas[f], distance[f] == unreached);
+    if (!seen.empty() && seen[f]) a.seen.add(face_bin[f], same, areas[f], distance[f] == unreached);
   }
   a.all.find_worst();
   a.seen.find_worst();
@@ -316,7 +318,7 @@ int main(int argc, char** argv)
     }
     std::vector<File_agreement> files;
     for (const std::filesystem::path& p : label_paths)
-      files.push_back(agreement(p.string(), reference, sml::read_face_labels(p, F), geometry.areas, face_bin, seen));
+      files.push_back(agreement(p.string(), reference, sml::read_face_labels(p, F), geometry.areas, distance, face_bin, seen));
 
     const std::vector<Distance_bin>& bins = distance_bins();
     if (json) {
@@ -328,7 +330,9 @@ int main(int argc, char** argv)
           std::printf("%s\n     ", k ? "," : "");
           print_json_count(b.bins[k]);
         }
-        std::printf("],\n    \"worst_bin_by_count\": %s, \"worst_bin_by_area\": %s}",
+        std::printf("],\n    \"unreached\": ");
+        print_json_count(b.unreached);
+        std::printf(",\n    \"worst_bin_by_count\": %s, \"worst_bin_by_area\": %s}",
                     json_string(bins[b.worst_by_count].name).c_str(), json_string(bins[b.worst_by_area].name).c_str());
       };
       std::printf("{\"scene\": %s, \"faces\": %zu, \"edges\": %zu, \"reference\": %s, \"seen_from\": %s,\n",
@@ -379,6 +383,9 @@ int main(int argc, char** argv)
       for (const Agreement_count& c : b.bins) std::printf(" %10zu", c.faces - c.agreeing_faces);
       std::printf(" %10zu\n  %s worst bin: %s by count, %s by area\n", b.overall.faces - b.overall.agreeing_faces,
                   what, bins[b.worst_by_count].name.c_str(), bins[b.worst_by_area].name.c_str());
+      std::printf("  %s unreached (in 32+): %zu faces, %zu differing, %.4f%% by count, %.4f%% by area\n", what,
+                  b.unreached.faces, b.unreached.faces - b.unreached.agreeing_faces, 100.0 * b.unreached.by_count(),
+                  100.0 * b.unreached.by_area());
     };
     std::printf("%-18s", "hops");
     for (const Distance_bin& b : bins) std::printf(" %10s", b.name.c_str());
