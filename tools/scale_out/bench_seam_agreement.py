@@ -218,7 +218,7 @@ def main():
                     "%.4f%%" % (100 * a["seen"]["overall"]["by_area"]),
                     "%s: %.4f%%, %s: %.4f%%" % (wb, 100 * a["all"]["bins"][bins.index(wb)]["by_count"],
                                               ws, 100 * a["seen"]["bins"][bins.index(ws)]["by_count"]),
-                    "%d (largest %d)" % (f["region_facets"], f["tiling"]["largest_region"])]
+                    "%s (largest %d)" % (f["region_facets"], f["tiling"]["largest_region"])]
         print(" | ".join(row))
     print()
     print("agreement by seam distance (hops), by count / by area, all faces; then seen faces")
