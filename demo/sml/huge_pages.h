@@ -33,6 +33,7 @@
 #include <climits>  // first: it defines __GLIBC__ on glibc
 
 #if defined(__GLIBC__) && defined(__linux__)
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
