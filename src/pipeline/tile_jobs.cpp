@@ -8,13 +8,12 @@
 #include <sml/internal/tiled_labeling.h>
 #include <sml/visibility.h>
 
+#include <nlohmann/json.hpp>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <stdexcept>
 
 namespace sml::internal {
@@ -37,22 +36,6 @@ std::string tile_list(const std::vector<std::size_t>& tiles)
     s += std::to_string(tiles[i]);
   }
   return s;
-}
-
-std::string json_string(const std::string& s)
-{
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char esc[8];
-      std::snprintf(esc, sizeof esc, "\\u%04x", static_cast<unsigned char>(c));
-      out += esc;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
 }
 
 } // namespace
@@ -108,22 +91,24 @@ void write_tile_plan(const Tile_job_layout& layout, std::size_t num_views, Tile_
     job.tile_faces[t] = layout.plan.tile_offsets[t + 1] - layout.plan.tile_offsets[t];
     for (std::size_t v = 0; v < num_views; ++v) job.tile_views[t] += layout.job_of_view[v] == t ? 1 : 0;
   }
-  // Plain JSON, written by hand: the library does not link a JSON writer for
-  // this alone, and the file is a flat record.
-  std::ostringstream out;
-  out << "{\n  \"format\": \"sml tile plan\",\n  \"version\": 1,\n  \"key\": " << json_string(job.key)
-      << ",\n  \"tile_size\": " << layout.plan.tile_size << ",\n  \"faces\": " << layout.plan.node_tile.size()
-      << ",\n  \"views\": " << num_views << ",\n  \"tiles\": [";
+  nlohmann::json plan = {{"format", "sml tile plan"},
+                         {"version", 1},
+                         {"key", job.key},
+                         {"tile_size", layout.plan.tile_size},
+                         {"faces", layout.plan.node_tile.size()},
+                         {"views", num_views},
+                         {"tiles", nlohmann::json::array()}};
   for (std::size_t t = 0; t < T; ++t) {
     const Cell_coordinates& b = layout.plan.tiles[t];
-    out << (t ? ",\n" : "\n") << "    {\"tile\": " << t << ", \"block\": [" << b[0] << ", " << b[1] << ", " << b[2]
-        << "], \"faces\": " << job.tile_faces[t] << ", \"views_read\": " << job.tile_views[t]
-        << ", \"result\": " << json_string((std::filesystem::path("tiles") / (std::to_string(t) + ".tile")).string()) << "}";
+    plan["tiles"].push_back({{"tile", t},
+                             {"block", {b[0], b[1], b[2]}},
+                             {"faces", job.tile_faces[t]},
+                             {"views_read", job.tile_views[t]},
+                             {"result", (std::filesystem::path("tiles") / (std::to_string(t) + ".tile")).string()}});
   }
-  out << "\n  ]\n}\n";
   create_output_folders(job.work / "tiles");
   job.written = job.work / "tiles.json";
-  write_file_atomically(job.written, out.str());
+  write_file_atomically(job.written, plan.dump(1) + "\n");
 }
 
 namespace {
