@@ -60,9 +60,6 @@ Camera camera_for_image(const View& view, int width, int height, const std::file
 
 namespace {
 
-/// One view's part (data_term.h), as the pipeline moves it.
-using View_contribution = View_evidence;
-
 /// Adds `weight * score(x, y, c)` to `out[c]` for every class, with the
 /// conventions of Likelihood_image::accumulate but in double (uint8 scores
 /// as their byte values: the caller divides by 255). A float32 score
@@ -132,7 +129,7 @@ struct Slot_map
 };
 
 void accumulate_view(const Likelihood_image& image, const Face_id_buffer& buffer, int C, Slot_map& slots,
-                     View_contribution& out)
+                     View_evidence& out)
 {
   const std::uint8_t* bytes = image.bytes().data();
   auto slot_of = [&](std::uint32_t f) -> std::int32_t {
@@ -269,7 +266,7 @@ struct View_failure
 };
 
 /// A view's contribution (or its failure) as a message to the process that adds the views.
-Message encode_contribution(const View_contribution& c, const std::optional<View_failure>& failure)
+Message encode_contribution(const View_evidence& c, const std::optional<View_failure>& failure)
 {
   Message_writer w;
   w.value(std::uint64_t(c.view)).value(std::uint8_t(failure ? 1 : 0));
@@ -282,11 +279,11 @@ Message encode_contribution(const View_contribution& c, const std::optional<View
   return w.take();
 }
 
-std::unique_ptr<View_contribution> decode_contribution(const Message& m, std::size_t view, std::size_t F, int C,
+std::unique_ptr<View_evidence> decode_contribution(const Message& m, std::size_t view, std::size_t F, int C,
                                                        std::optional<View_failure>& failure)
 {
   Message_reader r(m);
-  auto c = std::make_unique<View_contribution>();
+  auto c = std::make_unique<View_evidence>();
   c->view = std::size_t(r.value<std::uint64_t>());
   if (c->view != view)
     throw std::logic_error("data term: the contribution of view " + std::to_string(c->view) + " came for view " +
@@ -415,7 +412,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   if (options.visibility_cache) digest = mesh_digest(visibility.triangles());
 
   // One view read, rendered and summed per facet.
-  const auto contribute = [&](std::size_t v, internal::View_contribution& out) {
+  const auto contribute = [&](std::size_t v, View_evidence& out) {
     out.view = v;
     const View& view = views[v];
     out.coverage.name = view.name;
@@ -445,7 +442,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   // Views are added in scene order: the sums do not depend on the threads or
   // the processes. A view without evidence adds nothing, not even the area it sees.
   std::size_t done = 0;
-  const auto add = [&](internal::View_contribution& c) {
+  const auto add = [&](View_evidence& c) {
     if (options.view_sink) {
       ev.views[c.view] = c.coverage;
       options.view_sink(std::move(c));
@@ -462,7 +459,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   // travel between the filters. When a view throws (a bad likelihood file),
   // oneTBB cancels the pipeline without destroying the items in flight, which
   // leaked them when they were shared_ptrs (found by LeakSanitizer).
-  std::vector<std::unique_ptr<internal::View_contribution>> contributions(views.size());
+  std::vector<std::unique_ptr<View_evidence>> contributions(views.size());
   // With several processes a view's failure does not cancel the pipeline: it
   // travels to process 0 as the view's message, so that every process takes
   // part in the same messages; the first failure in view order is thrown by
@@ -483,7 +480,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
         tbb::filter_mode::parallel,
         [&](std::size_t v) -> std::size_t {
           if (internal::view_owner(v, P) != me) return v;  // another process's view
-          contributions[v] = std::make_unique<internal::View_contribution>();
+          contributions[v] = std::make_unique<View_evidence>();
           if (!distributed) {
             contribute(v, *contributions[v]);
             return v;
@@ -499,11 +496,11 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
         const int owner = internal::view_owner(v, P);
         if (me != 0) {  // a view of this process goes to process 0
           if (owner != me) return;
-          const std::unique_ptr<internal::View_contribution> c = std::move(contributions[v]);
+          const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
           group.send(0, internal::Message_tag::view_contribution, internal::encode_contribution(*c, failures[v]));
           return;
         }
-        std::unique_ptr<internal::View_contribution> c;
+        std::unique_ptr<View_evidence> c;
         std::optional<internal::View_failure> failure;
         if (owner == 0) {
           c = std::move(contributions[v]);
