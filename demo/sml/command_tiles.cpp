@@ -133,6 +133,17 @@ Run add_tiles_command(CLI::App& app)
       make_output_dir(a->work);
       const int code = run_label_step(label_args, job);
       if (code != 0) return code;
+      // The results of an earlier plan in this folder go: they may be of other
+      // inputs under the same options (new likelihood files), which no key sees.
+      std::error_code ec;
+      std::vector<std::filesystem::path> earlier;
+      for (const auto& entry : std::filesystem::directory_iterator(a->work / "tiles", ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name.size() > 5 && name.compare(name.size() - 5, 5, ".tile") == 0 &&
+            name.find_first_not_of("0123456789") == name.size() - 5)
+          earlier.push_back(entry.path());
+      }
+      for (const std::filesystem::path& p : earlier) std::filesystem::remove(p, ec);
       nlohmann::json record = {{"format", "sml tiles"},
                                {"version", 1},
                                {"sml", SML_VERSION},

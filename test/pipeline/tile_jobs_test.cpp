@@ -294,11 +294,19 @@ TEST_F(Tile_jobs, MissingStaleAndBrokenResultsAreRefusedWithTheTileToRerun)
   std::ofstream(result, std::ios::binary | std::ios::trunc) << good;
   ASSERT_EQ(merge().exit_code, 0);
 
-  // Stale: a plan made again with other options refuses the old results.
+  // A plan made again removes the earlier plan's results (they may be of other inputs under the same options).
+  const std::string earlier = bytes_of(work / "tiles" / "0.tile");
   ASSERT_EQ(sml_test::run_sml(plan_args + " --tile-size 1 --mu3 0.5", dir).exit_code, 0);
+  EXPECT_FALSE(fs::exists(work / "tiles" / "0.tile"));
   r = merge();
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("made for another plan"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no result for tiles 0, 1, 2"), std::string::npos) << r.output;
+  // Stale: a straggler of the earlier plan that writes after the new plan is refused.
+  for (std::size_t k = 0; k < tiles; ++k) ASSERT_EQ(run_tile(k).exit_code, 0);
+  std::ofstream(work / "tiles" / "0.tile", std::ios::binary | std::ios::trunc) << earlier;
+  r = merge();
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("0.tile: made for another plan"), std::string::npos) << r.output;
 
   // A plan's label options are checked when it is made: exit 2, no plan.
   r = sml_test::run_sml("--quiet tiles plan --work " + sml_test::quoted(dir / "bad") + " --scene " +
