@@ -105,7 +105,7 @@ Run add_tiles_command(CLI::App& app)
     "plan", "Make the plan in --work from sml label's options (--scene, --out, --tile-size, ...) and print its tiles");
   plan->add_option("--work", a->work, "Work folder of the jobs (shared by every job: plan.json, tiles/K.tile)")->required();
   plan->allow_extras();
-  CLI::App* run = cmd->add_subcommand("run", "One tile's job: the data term of its faces, written to WORK/tiles/K.tile");
+  CLI::App* run = cmd->add_subcommand("run", "One tile's job: the data term of the views the plan gives it (each view to one job), written to WORK/tiles/K.tile");
   run->add_option("--work", a->work, "Work folder of the plan")->required();
   run->add_option("--tile", a->tile, "The tile, 0 to tiles - 1 (e.g. $SLURM_ARRAY_TASK_ID, $JOB_COMPLETION_INDEX)")
     ->required();
