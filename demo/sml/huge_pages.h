@@ -13,7 +13,7 @@
 /// `glibc.malloc.hugetlb=1` malloc marks its heap MADV_HUGEPAGE, the kernel
 /// serves it in 2 MiB pages (when its THP mode is `madvise` or `always`, as
 /// on Debian 12), and the same run takes 19k page faults, 0.86x the wall time
-/// (farm-bench pairs, load 4), with the same bytes out and 0.6% more peak
+/// (5 paired whole-process runs, load 4), with the same bytes out and 0.6% more peak
 /// memory.
 ///
 /// A tunable is read when the process starts, so the program adds it to the
