@@ -167,7 +167,7 @@ int run_sml(int argc, char** argv)
 
 int main(int argc, char** argv)
 {
-  sml::cli::use_transparent_huge_pages(argc, argv);  // may execute the program again: before anything else
+  sml::cli::use_transparent_huge_pages();  // before any allocation that matters
   sml::cli::keep_freed_memory();        // before any allocation that matters
   sml::cli::install_signal_handling();  // first: before any thread starts
   // Started by mpirun (or srun): one of its processes (doc/scale_out.md, "MPI").
