@@ -304,38 +304,6 @@ std::unique_ptr<View_evidence> decode_contribution(const Message& m, std::size_t
   return c;
 }
 
-/// The result of the data term (or the first failure in view order), from the
-/// process that added the views to every process.
-Message encode_evidence(const Class_evidence& ev, const std::optional<View_failure>& failure)
-{
-  Message_writer w;
-  w.value(std::uint8_t(failure ? 1 : 0));
-  if (failure) {
-    failure->write(w);
-    return w.take();
-  }
-  w.value(std::int32_t(ev.num_classes)).vector(ev.mass).vector(ev.seen_area).vector(ev.view_count);
-  w.value(std::uint64_t(ev.views.size()));
-  for (const View_coverage& c : ev.views) write_view_coverage(w, c);
-  return w.take();
-}
-
-void decode_evidence(const Message& m, Class_evidence& ev)
-{
-  Message_reader r(m);
-  if (r.value<std::uint8_t>() != 0) {
-    const View_failure failure = View_failure::read(r);
-    mark_failure_shared();  // every process throws it: process 0 says it
-    failure.raise();
-  }
-  ev.num_classes = r.value<std::int32_t>();
-  ev.mass = r.vector<double>();
-  ev.seen_area = r.vector<float>();
-  ev.view_count = r.vector<std::uint32_t>();
-  ev.views.resize(std::size_t(r.value<std::uint64_t>()));
-  for (View_coverage& c : ev.views) c = read_view_coverage(r);
-}
-
 } // namespace
 } // namespace internal
 
@@ -371,16 +339,18 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   const std::shared_ptr<const Likelihood_source> source =
     options.likelihoods ? options.likelihoods : std::make_shared<File_likelihood_source>(options.palette);
   // The processes (process_group.h): view v is read and rendered by process
-  // view_owner(v, P); process 0 adds every view's contribution in scene order
-  // (the serial order, so the sums are the single process's bit for bit) and
-  // hands the result to every process. One process: as always.
+  // view_owner(v, P), which sends each process the part of it for the faces
+  // that process adds (faces_begin: contiguous ranges of the face index).
+  // Each process adds its faces' parts of every view in scene order (the
+  // serial order, so each face's sums are the single process's bit for bit),
+  // and the ranges are then gathered into every process. One process: as always.
   internal::Process_group& group = internal::current_process_group();
   const int P = group.size(), me = group.rank();
   const bool distributed = P > 1;
   Class_evidence ev;
   ev.num_classes = C;
   ev.views.resize(views.size());
-  if (me == 0 && !options.view_sink) {  // a sink takes the parts: nothing to add them to
+  if (!options.view_sink) {  // a sink takes the parts: nothing to add them to
     ev.mass.assign(F * std::size_t(C), 0.0);
     ev.seen_area.assign(F, 0.f);
     if (options.count_views) ev.view_count.assign(F, 0);
@@ -493,33 +463,69 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
           return v;
         }) &
       tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
-        const int owner = internal::view_owner(v, P);
-        if (me != 0) {  // a view of this process goes to process 0
-          if (owner != me) return;
-          const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
-          group.send(0, internal::Message_tag::view_contribution, internal::encode_contribution(*c, failures[v]));
+        if (!distributed) {
+          add(*contributions[v]);
+          contributions[v].reset();
           return;
         }
-        std::unique_ptr<View_evidence> c;
+        // The view's owner sends every other process its part (or the
+        // view's failure); every process adds its own part.
+        const int owner = internal::view_owner(v, P);
+        std::unique_ptr<View_evidence> mine;
         std::optional<internal::View_failure> failure;
-        if (owner == 0) {
-          c = std::move(contributions[v]);
-          if (distributed) failure = std::move(failures[v]);
+        if (owner == me) {
+          const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
+          failure = std::move(failures[v]);
+          std::vector<View_evidence> parts(std::size_t(P));
+          for (View_evidence& part : parts) {
+            part.view = v;
+            part.coverage = c->coverage;
+            part.has_evidence = c->has_evidence;
+          }
+          if (!failure)
+            for (std::size_t i = 0; i < c->faces.size(); ++i) {
+              View_evidence& part = parts[std::size_t(internal::face_owner(c->faces[i], F, P))];
+              part.faces.push_back(c->faces[i]);
+              part.mass.insert(part.mass.end(), c->mass.begin() + std::ptrdiff_t(i * std::size_t(C)),
+                               c->mass.begin() + std::ptrdiff_t((i + 1) * std::size_t(C)));
+              part.area.push_back(c->area[i]);
+            }
+          for (int q = 0; q < P; ++q)
+            if (q != me)
+              group.send(q, internal::Message_tag::view_contribution,
+                         internal::encode_contribution(parts[std::size_t(q)], failure));
+          mine = std::make_unique<View_evidence>(std::move(parts[std::size_t(me)]));
         } else {
-          c = internal::decode_contribution(group.receive(owner, internal::Message_tag::view_contribution), v, F, C,
-                                            failure);
+          mine = internal::decode_contribution(group.receive(owner, internal::Message_tag::view_contribution), v, F, C,
+                                               failure);
         }
         if (failure) {
           if (!first_failure) first_failure = std::move(failure);
           return;
         }
-        if (!first_failure) add(*c);
+        if (!first_failure) add(*mine);
       }));
   if (!distributed) return ev;
-  internal::Message result = me == 0 ? internal::encode_evidence(ev, first_failure) : internal::Message();
-  if (me == 0) ev = Class_evidence();  // the message holds it: not twice in memory
-  group.broadcast(result, 0);
-  internal::decode_evidence(result, ev);
+  // Every process saw every view's failure: all throw the first, in view order.
+  if (first_failure) {
+    internal::mark_failure_shared();  // every process throws it: process 0 says it
+    first_failure->raise();
+  }
+  // Each process's range of faces, to every process.
+  const std::size_t lo = internal::faces_begin(me, F, P), hi = internal::faces_begin(me + 1, F, P);
+  internal::Message_writer w;
+  w.values(ev.mass.data() + lo * std::size_t(C), (hi - lo) * std::size_t(C)).values(ev.seen_area.data() + lo, hi - lo);
+  if (!ev.view_count.empty()) w.values(ev.view_count.data() + lo, hi - lo);
+  const std::vector<internal::Message> ranges = group.all_gather(w.take());
+  for (int p = 0; p < P; ++p) {
+    if (p == me) continue;
+    const std::size_t b = internal::faces_begin(p, F, P), e = internal::faces_begin(p + 1, F, P);
+    internal::Message_reader r(ranges[std::size_t(p)]);
+    r.values(ev.mass.data() + b * std::size_t(C), (e - b) * std::size_t(C)).values(ev.seen_area.data() + b, e - b);
+    if (!ev.view_count.empty()) r.values(ev.view_count.data() + b, e - b);
+    if (!r.at_end())
+      throw std::logic_error("data term: the faces of process " + std::to_string(p) + " came malformed");
+  }
   return ev;
 }
 

@@ -63,6 +63,45 @@ TEST(Process_group, ViewOwnerIsTheViewModuloTheProcesses)
   EXPECT_EQ(view_owner(8, 4), 0);
 }
 
+TEST(Process_group, FaceRangesCoverEveryFaceOnceInOrder)
+{
+  EXPECT_EQ(faces_begin(0, 10, 1), 0u);
+  EXPECT_EQ(faces_begin(1, 10, 1), 10u);
+  EXPECT_EQ(face_owner(9, 10, 1), 0);
+  for (const std::size_t faces : {std::size_t(0), std::size_t(1), std::size_t(3), std::size_t(10), std::size_t(1001)})
+    for (const int processes : {2, 3, 4, 7}) {
+      EXPECT_EQ(faces_begin(0, faces, processes), 0u);
+      EXPECT_EQ(faces_begin(processes, faces, processes), faces);
+      for (int p = 0; p < processes; ++p) {
+        const std::size_t b = faces_begin(p, faces, processes), e = faces_begin(p + 1, faces, processes);
+        EXPECT_LE(b, e);
+        EXPECT_LE(e - b, faces / std::size_t(processes) + 1) << faces << " faces, " << processes << " processes";
+        for (std::size_t f = b; f < e; ++f) ASSERT_EQ(face_owner(f, faces, processes), p) << f;
+      }
+    }
+  // Beyond 32 bits of faces times processes.
+  const std::size_t many = std::size_t(3) << 32;
+  EXPECT_EQ(face_owner(many - 1, many, 1000), 999);
+  EXPECT_EQ(face_owner(faces_begin(500, many, 1000), many, 1000), 500);
+  EXPECT_EQ(face_owner(faces_begin(500, many, 1000) - 1, many, 1000), 499);
+}
+
+TEST(Process_group, ReaderRefusesAnotherCountOfValues)
+{
+  const std::vector<double> three{1.0, 2.0, 3.0};
+  Message_writer w;
+  w.values(three.data(), three.size());
+  const Message m = w.take();
+  std::vector<double> back(3);
+  Message_reader ok(m);
+  ok.values(back.data(), back.size());
+  EXPECT_TRUE(ok.at_end());
+  EXPECT_EQ(back, three);
+  std::vector<double> two(2);
+  Message_reader wrong(m);
+  EXPECT_THROW(wrong.values(two.data(), two.size()), std::runtime_error);
+}
+
 TEST(Process_group, BalanceJobsGivesTheLargestToTheLeastLoaded)
 {
   // Sizes 5 1 4 3 2 on 2 processes: 5 -> p0, 4 -> p1, 3 -> p1 (4 < 5), 2 -> p0 (5 < 7), 1 -> p0 (7 = 7: lower rank).

@@ -18,6 +18,7 @@
 /// asks for MPI_THREAD_SERIALIZED), in the same order on every process for the
 /// collective ones (broadcast, all_gather, barrier).
 
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 #include <memory>
@@ -99,6 +100,26 @@ inline int view_owner(std::size_t view, int processes)
   return processes <= 1 ? 0 : int(view % std::size_t(processes));
 }
 
+/// The first of the faces whose data term process `process` adds when
+/// `processes` processes share `faces` faces: process p adds the faces
+/// [faces_begin(p), faces_begin(p + 1)), contiguous ranges of the face index
+/// that differ in size by one at most (faces_begin(processes) == faces).
+inline std::size_t faces_begin(int process, std::size_t faces, int processes)
+{
+  return processes <= 1 ? (process <= 0 ? 0 : faces)
+                        : std::size_t((std::uint64_t(faces) * std::uint64_t(process)) / std::uint64_t(processes));
+}
+
+/// The process whose range (faces_begin) holds face `face`.
+inline int face_owner(std::size_t face, std::size_t faces, int processes)
+{
+  if (processes <= 1) return 0;
+  int p = int((std::uint64_t(face) * std::uint64_t(processes)) / std::uint64_t(faces));
+  while (p + 1 < processes && face >= faces_begin(p + 1, faces, processes)) ++p;
+  while (p > 0 && face < faces_begin(p, faces, processes)) --p;
+  return p;
+}
+
 /// Deterministic assignment of `sizes.size()` jobs of the given sizes to
 /// `processes` processes: the largest first (ties: the lower index), each to
 /// the process with the least work so far (ties: the lower rank). Returns the
@@ -162,6 +183,17 @@ public:
     std::vector<T> v(n);
     if (n > 0) std::memcpy(v.data(), take(n * sizeof(T)), n * sizeof(T));
     return v;
+  }
+  /// Reads what values(data, count) wrote into `data`, which has room for
+  /// `count`: a message of another count is malformed (std::runtime_error).
+  template <class T>
+  Message_reader& values(T* data, std::size_t count)
+  {
+    static_assert(std::is_trivially_copyable<T>::value, "plain values");
+    if (value<std::uint64_t>() != count)
+      throw std::runtime_error("process group: a message holds another number of values than expected");
+    if (count > 0) std::memcpy(data, take(count * sizeof(T)), count * sizeof(T));
+    return *this;
   }
   std::string string()
   {
