@@ -476,7 +476,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
         if (owner == me) {
           const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
           failure = std::move(failures[v]);
-          std::vector<View_evidence> parts(std::size_t(P));
+          std::vector<View_evidence> parts(static_cast<std::size_t>(P));
           for (View_evidence& part : parts) {
             part.view = v;
             part.coverage = c->coverage;
