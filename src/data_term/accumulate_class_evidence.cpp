@@ -11,12 +11,16 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <deque>
+#include <exception>
 #include <memory>
 #include <mutex>
 #include <new>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <optional>
 
 namespace sml {
@@ -431,81 +435,164 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   // leaked them when they were shared_ptrs (found by LeakSanitizer).
   std::vector<std::unique_ptr<View_evidence>> contributions(views.size());
   // With several processes a view's failure does not cancel the pipeline: it
-  // travels to process 0 as the view's message, so that every process takes
+  // travels to every process in the view's parts, so that every process takes
   // part in the same messages; the first failure in view order is thrown by
   // every process after the exchange.
   std::vector<std::optional<internal::View_failure>> failures(distributed ? views.size() : 0);
   std::optional<internal::View_failure> first_failure;
-  tbb::parallel_pipeline(
-    tokens,
-    tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
-                                        [&](tbb::flow_control& fc) -> std::size_t {
-                                          if (next >= views.size()) {
-                                            fc.stop();
-                                            return 0;
-                                          }
-                                          return next++;
-                                        }) &
-      tbb::make_filter<std::size_t, std::size_t>(
-        tbb::filter_mode::parallel,
-        [&](std::size_t v) -> std::size_t {
-          if (internal::view_owner(v, P) != me) return v;  // another process's view
-          contributions[v] = std::make_unique<View_evidence>();
-          if (!distributed) {
-            contribute(v, *contributions[v]);
-            return v;
-          }
-          try {
-            contribute(v, *contributions[v]);
-          } catch (...) {
-            failures[v] = internal::View_failure::of_current_exception();
-          }
-          return v;
-        }) &
-      tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
-        if (!distributed) {
-          add(*contributions[v]);
-          contributions[v].reset();
-          return;
-        }
-        // The view's owner sends every other process its part (or the
-        // view's failure); every process adds its own part.
+
+  // Several processes: the exchange runs on a thread of its own, in view
+  // order: for a view of this process it takes the view's parts from the
+  // pipeline, sends the others theirs and adds its own; for another's view it
+  // receives its part from the owner and adds it. The pipeline's threads never
+  // wait for a message, so they render this process's next views meanwhile
+  // (when they did, the processes went in lockstep, one rendering while the
+  // other waited). At most `tokens` views' parts wait for the exchange.
+  struct Ready_view
+  {
+    std::size_t view = 0;
+    std::vector<View_evidence> parts;  // by process
+    std::optional<internal::View_failure> failure;
+  };
+  std::mutex ready_mutex;
+  std::condition_variable ready_changed;
+  std::deque<Ready_view> ready;
+  bool exchange_failed = false;
+  std::exception_ptr exchange_error;
+  const auto exchange = [&] {
+    try {
+      for (std::size_t v = 0; v < views.size(); ++v) {
         const int owner = internal::view_owner(v, P);
-        std::unique_ptr<View_evidence> mine;
+        View_evidence mine;
         std::optional<internal::View_failure> failure;
         if (owner == me) {
-          const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
-          failure = std::move(failures[v]);
-          std::vector<View_evidence> parts(static_cast<std::size_t>(P));
-          for (View_evidence& part : parts) {
-            part.view = v;
-            part.coverage = c->coverage;
-            part.has_evidence = c->has_evidence;
+          Ready_view r;
+          {
+            std::unique_lock<std::mutex> lock(ready_mutex);
+            ready_changed.wait(lock, [&] { return !ready.empty(); });
+            r = std::move(ready.front());
+            ready.pop_front();
           }
-          if (!failure)
-            for (std::size_t i = 0; i < c->faces.size(); ++i) {
-              View_evidence& part = parts[std::size_t(internal::face_owner(c->faces[i], F, P))];
-              part.faces.push_back(c->faces[i]);
-              part.mass.insert(part.mass.end(), c->mass.begin() + std::ptrdiff_t(i * std::size_t(C)),
-                               c->mass.begin() + std::ptrdiff_t((i + 1) * std::size_t(C)));
-              part.area.push_back(c->area[i]);
-            }
+          ready_changed.notify_all();
+          if (r.view != v)
+            throw std::logic_error("data term: view " + std::to_string(r.view) + " came for view " + std::to_string(v));
           for (int q = 0; q < P; ++q)
             if (q != me)
               group.send(q, internal::Message_tag::view_contribution,
-                         internal::encode_contribution(parts[std::size_t(q)], failure));
-          mine = std::make_unique<View_evidence>(std::move(parts[std::size_t(me)]));
+                         internal::encode_contribution(r.parts[std::size_t(q)], r.failure));
+          mine = std::move(r.parts[std::size_t(me)]);
+          failure = std::move(r.failure);
         } else {
-          mine = internal::decode_contribution(group.receive(owner, internal::Message_tag::view_contribution), v, F, C,
-                                               failure);
+          mine = std::move(*internal::decode_contribution(
+            group.receive(owner, internal::Message_tag::view_contribution), v, F, C, failure));
         }
         if (failure) {
           if (!first_failure) first_failure = std::move(failure);
-          return;
+          continue;
         }
-        if (!first_failure) add(*mine);
-      }));
+        if (!first_failure) add(mine);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(ready_mutex);
+      exchange_error = std::current_exception();
+      exchange_failed = true;  // the pipeline stops waiting for room, and its views are dropped
+      ready.clear();
+    }
+    ready_changed.notify_all();
+  };
+  // A view of this process, split by the processes that add its faces (or its failure).
+  const auto split = [&](std::size_t v) {
+    Ready_view r;
+    r.view = v;
+    r.parts.resize(std::size_t(P));
+    const std::unique_ptr<View_evidence> c = std::move(contributions[v]);
+    r.failure = std::move(failures[v]);
+    for (View_evidence& part : r.parts) {
+      part.view = v;
+      part.coverage = c->coverage;
+      part.has_evidence = c->has_evidence;
+    }
+    if (r.failure) return r;
+    try {
+      std::vector<std::size_t> count(std::size_t(P), 0);
+      for (const std::uint32_t f : c->faces) ++count[std::size_t(internal::face_owner(f, F, P))];
+      for (int q = 0; q < P; ++q) {
+        r.parts[std::size_t(q)].faces.reserve(count[std::size_t(q)]);
+        r.parts[std::size_t(q)].mass.reserve(count[std::size_t(q)] * std::size_t(C));
+        r.parts[std::size_t(q)].area.reserve(count[std::size_t(q)]);
+      }
+      for (std::size_t i = 0; i < c->faces.size(); ++i) {
+        View_evidence& part = r.parts[std::size_t(internal::face_owner(c->faces[i], F, P))];
+        part.faces.push_back(c->faces[i]);
+        part.mass.insert(part.mass.end(), c->mass.begin() + std::ptrdiff_t(i * std::size_t(C)),
+                         c->mass.begin() + std::ptrdiff_t((i + 1) * std::size_t(C)));
+        part.area.push_back(c->area[i]);
+      }
+    } catch (...) {  // out of memory: the view's failure, for every process
+      r.failure = internal::View_failure::of_current_exception();
+      for (View_evidence& part : r.parts) {
+        std::vector<std::uint32_t>().swap(part.faces);
+        std::vector<double>().swap(part.mass);
+        std::vector<float>().swap(part.area);
+      }
+    }
+    return r;
+  };
+  std::thread exchanger;
+  if (distributed) exchanger = std::thread(exchange);
+  // Several processes: the filters keep every failure as data, so the
+  // pipeline ends normally and the exchange with it. Should it throw all the
+  // same (a lock that fails), the exchange may wait for a message that will
+  // never come, and cannot be interrupted: the process ends here, and mpirun
+  // ends the others (a dead process: doc/scale_out.md, "Logs and errors").
+  try {
+    tbb::parallel_pipeline(
+      tokens,
+      tbb::make_filter<void, std::size_t>(tbb::filter_mode::serial_in_order,
+                                          [&](tbb::flow_control& fc) -> std::size_t {
+                                            if (next >= views.size()) {
+                                              fc.stop();
+                                              return 0;
+                                            }
+                                            return next++;
+                                          }) &
+        tbb::make_filter<std::size_t, std::size_t>(
+          tbb::filter_mode::parallel,
+          [&](std::size_t v) -> std::size_t {
+            if (internal::view_owner(v, P) != me) return v;  // another process's view
+            contributions[v] = std::make_unique<View_evidence>();
+            if (!distributed) {
+              contribute(v, *contributions[v]);
+              return v;
+            }
+            try {
+              contribute(v, *contributions[v]);
+            } catch (...) {
+              failures[v] = internal::View_failure::of_current_exception();
+            }
+            return v;
+          }) &
+        tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t v) {
+          if (!distributed) {
+            add(*contributions[v]);
+            contributions[v].reset();
+            return;
+          }
+          if (internal::view_owner(v, P) != me) return;  // the exchange receives its part
+          Ready_view r = split(v);
+          std::unique_lock<std::mutex> lock(ready_mutex);
+          ready_changed.wait(lock, [&] { return exchange_failed || ready.size() < tokens; });
+          if (!exchange_failed) ready.push_back(std::move(r));
+          lock.unlock();
+          ready_changed.notify_all();
+        }));
+  } catch (...) {
+    if (exchanger.joinable()) std::terminate();
+    throw;
+  }
   if (!distributed) return ev;
+  exchanger.join();
+  if (exchange_error) std::rethrow_exception(exchange_error);
   // Every process saw every view's failure: all throw the first, in view order.
   if (first_failure) {
     internal::mark_failure_shared();  // every process throws it: process 0 says it
