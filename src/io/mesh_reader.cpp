@@ -9,6 +9,7 @@
 #include "io/input_mesh_order.h"
 #include "io/mesh_soup.h"
 #include "io/off_text_reader.h"
+#include <sml/io/internal/ply_binary_reader.h>
 #include "io/text_parsing.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
@@ -244,16 +245,20 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
     throw Input_error(path, "unknown mesh format " + ext + ", expected .ply, .off or .obj");
 
   if (ext == ".ply") check_ply_header(path);
-  std::vector<std::vector<std::size_t>> polygons;
+  Polygon_list polygons;
   soup.points.clear();
-  // OFF is read here (off_text_reader.h says why), PLY and OBJ by CGAL.
+  // Text OFF and binary PLY are read here (off_text_reader.h and
+  // ply_binary_reader.h say why), ASCII PLY and OBJ by CGAL.
   bool read = false;
+  std::vector<std::vector<std::size_t>> polygon_vectors;  // as the other readers give them
   if (ext == ".off") {
-    read_text_off(path, soup.points, polygons);
+    read_text_off(path, soup.points, polygon_vectors);
+    read = true;
+  } else if (ext == ".ply" && read_binary_ply(path, soup.points, polygons)) {
     read = true;
   } else {
     try {
-      read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygons, CGAL::parameters::verbose(false));
+      read = CGAL::IO::read_polygon_soup(path.string(), soup.points, polygon_vectors, CGAL::parameters::verbose(false));
     } catch (const std::length_error&) {
       // CGAL resizes to the header's element counts: an absurd count (third fuzz_mesh finding) is bad input.
       throw Input_error(path, "an element count in the header is too large (corrupted header)");
@@ -263,6 +268,8 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
     throw Input_error(path, "cannot be read as a " + ext.substr(1) +
                               " polygon mesh (CGAL's reader failed: malformed or truncated file, "
                               "or a coordinate that is not a finite number)");
+  polygons.append(polygon_vectors);
+  std::vector<std::vector<std::size_t>>().swap(polygon_vectors);
   if (soup.points.empty() || polygons.empty()) throw Input_error(path, "the mesh has no vertices or no faces");
 
   for (std::size_t i = 0; i < soup.points.size(); ++i) {
@@ -282,24 +289,25 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   }
 
   std::size_t num_triangles = 0;
-  for (const auto& polygon : polygons) num_triangles += polygon.size() >= 3 ? polygon.size() - 2 : 0;
+  for (std::size_t f = 0; f < polygons.size(); ++f)
+    num_triangles += polygons.size_of(f) >= 3 ? polygons.size_of(f) - 2 : 0;
   soup.triangles.clear();
   soup.added_from.clear();
   soup.triangles.reserve(num_triangles);
   const std::size_t num_points = soup.points.size();
   for (std::size_t f = 0; f < polygons.size(); ++f) {
-    const auto& polygon = polygons[f];
-    if (polygon.size() < 3)
-      throw Input_error(path, "face " + std::to_string(f) + ": " + std::to_string(polygon.size()) +
-                                " vertices, expected at least 3");
-    for (std::size_t v : polygon)
-      if (v >= num_points) {
+    const std::size_t* const polygon = polygons[f];
+    const std::size_t n = polygons.size_of(f);
+    if (n < 3)
+      throw Input_error(path, "face " + std::to_string(f) + ": " + std::to_string(n) + " vertices, expected at least 3");
+    for (std::size_t i = 0; i < n; ++i)
+      if (const std::size_t v = polygon[i]; v >= num_points) {
         if (ext == ".obj") obj_index_error(path, f, num_points);  // names the file's own index and line
         throw Input_error(path, "face " + std::to_string(f) + ": vertex index " + std::to_string(v) +
                                   " out of range, the mesh has " + std::to_string(num_points) + " vertices");
       }
     // Fan triangulation in place: polygon (v0 .. vn-1) -> (v0, vk, vk+1).
-    for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+    for (std::size_t k = 1; k + 1 < n; ++k) {
       std::array<std::size_t, 3> t{{polygon[0], polygon[k], polygon[k + 1]}};
       // A repeated index (a, a, b) cannot be a Surface_mesh face, and dropping
       // it would shift every later face: it gets a copy of the repeated vertex,
