@@ -7,9 +7,16 @@
 #include <cstring>
 #include <new>
 
-// AddressSanitizer (and the fuzz builds) replace operator new themselves and
-// check that what it returns is freed by operator delete, not by free().
-#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// The sanitizers replace operator new themselves, and AddressSanitizer checks
+// that what it returns is freed by operator delete, not by free(): no
+// replacement under them (GCC says so with __SANITIZE_*__, clang with
+// __has_feature).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
+#define SML_SANITIZED_NEW 1
+#endif
+#endif
+#if defined(__linux__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && !defined(SML_SANITIZED_NEW)
 #define SML_HUGE_PAGE_NEW 1
 #include <sys/mman.h>
 #endif
