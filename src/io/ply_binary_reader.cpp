@@ -3,6 +3,7 @@
 
 #include <sml/error.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdint>
 #include <cstring>
@@ -257,20 +258,24 @@ bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& po
   Polygon_list read_polygons;
   for (const Element& e : elements) {
     bool fixed = true;
-    std::size_t stride = 0;
+    std::size_t stride = 0, smallest = 0;  // an item's size; its least size (lists empty)
     for (const Property& q : e.properties) {
       fixed = fixed && !q.list;
       stride += q.value.size;
+      smallest += q.list ? q.count.size : q.value.size;
     }
-    if (e.vertices()) read_points.reserve(read_points.size() + std::size_t(e.count));
+    // Room for what the rest of the file can hold, not for what a corrupted
+    // count says (a header's count is only bounded by the file's size).
+    const std::size_t remaining = std::size_t(body_end - p);
+    const std::size_t items = smallest > 0 ? std::min<std::size_t>(std::size_t(e.count), remaining / smallest) : 0;
+    if (e.vertices()) read_points.reserve(read_points.size() + items);
     if (e.faces()) {
-      read_polygons.begin.reserve(read_polygons.begin.size() + std::size_t(e.count));
-      read_polygons.indices.reserve(read_polygons.indices.size() + 3 * std::size_t(e.count));
+      read_polygons.begin.reserve(read_polygons.begin.size() + items);
+      read_polygons.indices.reserve(read_polygons.indices.size() + std::min(3 * items, remaining / 4));
     }
     if (fixed) {
       // Every item has the same size: one bound check for the element
       // (the header's count is at most the file's size: check_ply_header).
-      const std::size_t remaining = std::size_t(body_end - p);
       if (stride > 0 && e.count > remaining / stride) throw truncated(e, remaining / stride);
       if (!e.vertices()) {  // read past (a face element has a list: not here)
         p += std::size_t(e.count) * stride;
