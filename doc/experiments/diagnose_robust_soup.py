@@ -23,7 +23,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SHIFT = np.array([4.5e6, 5.1e6, 250.0])
 
 
-def read_binary_ply(path):
+def read_ply_soup(path):
     """The synthesizer's PLY: double x y z, list uchar int vertex_indices, little endian."""
     with open(path, "rb") as f:
         data = f.read()
@@ -45,7 +45,7 @@ def quat_to_r(qw, qx, qy, qz):
 
 def make_dirty(clean, dirty):
     shutil.copytree(clean, dirty)
-    pts, tris = read_binary_ply(os.path.join(clean, "mesh.ply"))
+    pts, tris = read_ply_soup(os.path.join(clean, "mesh.ply"))
     points = [p + SHIFT for p in pts]
 
     def add(p):

@@ -94,7 +94,7 @@ def matrix_to_quaternion(m):
     return -q if q[0] < 0 else q
 
 
-def read_binary_ply(path):
+def read_ply_soup(path):
     """The vertices (n x 3 float64) and triangles (m x 3 int32) of the PLY `sml synth` writes."""
     with open(path, "rb") as f:
         data = f.read()
@@ -133,7 +133,7 @@ def write_rotated_scene(src, dst, Q, b):
         return
     shutil.rmtree(dst, ignore_errors=True)
     shutil.copytree(src, dst, ignore=shutil.ignore_patterns("mesh.ply", "images.txt", ".complete"))
-    v, t = read_binary_ply(os.path.join(src, "mesh.ply"))
+    v, t = read_ply_soup(os.path.join(src, "mesh.ply"))
     write_binary_ply(os.path.join(dst, "mesh.ply"), v @ Q.T + b, t)
     out = []
     image_line = True

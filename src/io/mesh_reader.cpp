@@ -9,7 +9,7 @@
 #include "io/input_mesh_order.h"
 #include "io/mesh_soup.h"
 #include "io/off_text_reader.h"
-#include <sml/io/internal/ply_binary_reader.h>
+#include <sml/io/internal/ply_reader.h>
 #include "io/text_parsing.h"
 
 #include <CGAL/IO/polygon_soup_io.h>
@@ -247,14 +247,14 @@ void read_triangle_soup(const std::filesystem::path& path, Triangle_soup& soup, 
   if (ext == ".ply") check_ply_header(path);
   Polygon_list polygons;
   soup.points.clear();
-  // Text OFF and binary PLY are read here (off_text_reader.h and
-  // ply_binary_reader.h say why), ASCII PLY and OBJ by CGAL.
+  // Text OFF and PLY are read here (off_text_reader.h and
+  // ply_reader.h say why), OBJ by CGAL.
   bool read = false;
   std::vector<std::vector<std::size_t>> polygon_vectors;  // as the other readers give them
   if (ext == ".off") {
     read_text_off(path, soup.points, polygon_vectors);
     read = true;
-  } else if (ext == ".ply" && read_binary_ply(path, soup.points, polygons)) {
+  } else if (ext == ".ply" && read_ply(path, soup.points, polygons)) {
     read = true;
   } else {
     try {

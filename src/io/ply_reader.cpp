@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include <sml/io/internal/ply_binary_reader.h>
+#include <sml/io/internal/ply_reader.h>
 
 #include <sml/error.h>
 
+#include "io/text_parsing.h"
+
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
+#include <climits>
 #include <cstdint>
 #include <cstring>
 #include <sstream>
@@ -115,6 +119,75 @@ std::size_t load_index(const char* p, Kind kind, bool swap)
                            : std::size_t(load<std::uint32_t, std::uint32_t>(p, swap));
 }
 
+/// An ASCII PLY body: one number per value, separated by white space. CGAL
+/// 5.5 sizes a list by the count it reads, whatever the file holds (a
+/// 200-byte file asked for gigabytes: fuzz_mesh, seed 7); here a count is
+/// bounded by what the rest of the file can hold.
+void read_ascii_body(const std::filesystem::path& path, const char* at, const char* end,
+                     const std::vector<Element>& elements, std::vector<Point_3>& points, Polygon_list& polygons)
+{
+  const Element* element = nullptr;
+  std::uint64_t item = 0;
+  auto malformed = [&](const std::string& what) {
+    return Input_error(path, "malformed or truncated ASCII PLY body: element '" + element->name + "' item " +
+                               std::to_string(item) + " of " + std::to_string(element->count) + ": " + what);
+  };
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n'; };
+  auto token = [&](const Property& q) {
+    while (at != end && space(*at)) ++at;
+    const char* first = at;
+    while (at != end && !space(*at)) ++at;
+    if (first == at) throw malformed("the file ends before property " + q.name);
+    return std::pair<const char*, const char*>(first, at);
+  };
+  auto real = [&](const Property& q) {
+    const auto [first, last] = token(q);
+    double v = 0;
+    const auto r = std::from_chars(first, last, v);
+    if (r.ec != std::errc() || r.ptr != last)
+      throw malformed("property " + q.name + ": " + quoted(std::string_view(first, std::size_t(last - first))) +
+                      ", expected a number");
+    return v;
+  };
+  auto integer = [&](const Property& q, std::int64_t least, std::int64_t most) {
+    const auto [first, last] = token(q);
+    std::int64_t v = 0;
+    const auto r = std::from_chars(first, last, v);
+    if (r.ec != std::errc() || r.ptr != last || v < least || v > most)
+      throw malformed("property " + q.name + ": " + quoted(std::string_view(first, std::size_t(last - first))) +
+                      ", expected an integer from " + std::to_string(least) + " to " + std::to_string(most));
+    return v;
+  };
+  for (const Element& e : elements) {
+    element = &e;
+    for (item = 0; item < e.count; ++item) {
+      double xyz[3] = {0, 0, 0};
+      for (const Property& q : e.properties) {
+        if (!q.list) {
+          const double v = real(q);
+          if (q.role != Role::skip) xyz[int(q.role) - int(Role::x)] = v;
+          continue;
+        }
+        const std::int64_t n = integer(q, 0, INT64_MAX);
+        // Each value takes a digit and a separator, but the file's last.
+        if (std::uint64_t(n) > (std::uint64_t(end - at) + 1) / 2)
+          throw malformed("property " + q.name + ": a list of " + std::to_string(n) +
+                          " values, more than the rest of the file holds");
+        for (std::int64_t k = 0; k < n; ++k) {
+          if (q.role != Role::indices) {
+            (void)real(q);
+            continue;
+          }
+          const std::int64_t v = q.value.kind == Kind::i32 ? integer(q, INT32_MIN, INT32_MAX) : integer(q, 0, UINT32_MAX);
+          polygons.indices.push_back(q.value.kind == Kind::i32 ? std::size_t(std::int32_t(v)) : std::size_t(v));
+        }
+      }
+      if (e.vertices()) points.emplace_back(xyz[0], xyz[1], xyz[2]);
+      if (e.faces()) polygons.begin.push_back(polygons.indices.size());
+    }
+  }
+}
+
 /// A file mapped read-only (POSIX), unmapped when it goes.
 class Mapped_file
 {
@@ -156,7 +229,7 @@ private:
 
 } // namespace
 
-bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& points, Polygon_list& polygons)
+bool read_ply(const std::filesystem::path& path, std::vector<Point_3>& points, Polygon_list& polygons)
 {
   // Mapped, not copied: the body is read once, in place.
   const Mapped_file file(path);
@@ -187,8 +260,8 @@ bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& po
       } else if (format == "binary_big_endian") {
         binary = true;
         little = false;
-      } else {
-        return false;  // ASCII: CGAL's
+      } else if (format != "ascii") {
+        return false;  // CGAL says what it is
       }
     } else if (keyword == "element") {
       Element e;
@@ -212,8 +285,6 @@ bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& po
       elements.back().properties.push_back(std::move(p));
     }
   }
-  if (!binary) return false;
-
   // What each property gives, as read_PLY takes it.
   for (Element& e : elements) {
     if (e.vertices()) {
@@ -256,6 +327,12 @@ bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& po
 
   std::vector<Point_3> read_points;
   Polygon_list read_polygons;
+  if (!binary) {
+    read_ascii_body(path, data + at, data + size, elements, read_points, read_polygons);
+    points = std::move(read_points);
+    polygons = std::move(read_polygons);
+    return true;
+  }
   for (const Element& e : elements) {
     bool fixed = true;
     std::size_t stride = 0, smallest = 0;  // an item's size; its least size (lists empty)

@@ -1,18 +1,22 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#ifndef SML_IO_INTERNAL_PLY_BINARY_READER_H
-#define SML_IO_INTERNAL_PLY_BINARY_READER_H
+#ifndef SML_IO_INTERNAL_PLY_READER_H
+#define SML_IO_INTERNAL_PLY_READER_H
 
-/// \file ply_binary_reader.h
-/// Not public API: read_mesh's reader of binary PLY, exposed for its tests.
+/// \file ply_reader.h
+/// Not public API: read_mesh's PLY reader, exposed for its tests.
 ///
-// Binary PLY, read here rather than by CGAL: CGAL 5.5's PLY reader takes
-// every value through an istream and a virtual call per property, and gives
-// every face a vector of its own: 0.28-0.38 s of the 0.6 s that loading the
-// 1M-face street takes (49 MB, doc/scale_out.md, "Evening"), against 0.06-0.09 s
-// here (the file mapped, the polygons in one array), with the same points and
-// polygons. ASCII PLY stays with CGAL.
+// PLY, read here rather than by CGAL:
+// - binary: CGAL 5.5's reader takes every value through an istream and a
+//   virtual call per property, and gives every face a vector of its own:
+//   0.28-0.38 s of the 0.6 s that loading the 1M-face street takes (49 MB,
+//   doc/scale_out.md, "Evening"), against 0.06-0.09 s here (the file mapped,
+//   the polygons in one array);
+// - ASCII: CGAL sizes a list by the count the file gives, whatever the file
+//   holds (a 200-byte file asked for gigabytes: fuzz_mesh, seed 7); here a
+//   count is bounded by what the rest of the file can hold.
 //
-// The file is read as CGAL 5.5 reads it (CGAL/IO/PLY.h, read_PLY):
+// The file is read as CGAL 5.5 reads it (CGAL/IO/PLY.h, read_PLY), with the
+// same points and polygons (test/io/ply_reader_test.cpp):
 // - points from every element named "vertex" or "vertices", its x, y, z
 //   (float or double: check_ply_header refuses other types);
 // - polygons from every element named "face" or "faces", from its list
@@ -54,16 +58,16 @@ struct Polygon_list
   }
 };
 
-/// Reads the points and polygons of a binary PLY file (little- or big-endian)
-/// whose header check_ply_header has accepted. Returns false, with `points`
-/// and `polygons` untouched, when the file is ASCII PLY or a binary layout
-/// that CGAL's reader would read otherwise (above): the caller then reads it
-/// with CGAL.
+/// Reads the points and polygons of a PLY file (ASCII, binary little- or
+/// big-endian) whose header check_ply_header has accepted. Returns false,
+/// with `points` and `polygons` untouched, for a layout that CGAL's reader
+/// would read otherwise (above): the caller then reads it with CGAL.
 /// \throws Input_error naming the file when the body is shorter than its
-///         header says ("malformed or truncated", the element and the item)
-bool read_binary_ply(const std::filesystem::path& path, std::vector<Point_3>& points, Polygon_list& polygons);
+///         header says, or (ASCII) holds something else than numbers of the
+///         properties' types ("malformed or truncated", the element and the item)
+bool read_ply(const std::filesystem::path& path, std::vector<Point_3>& points, Polygon_list& polygons);
 
 } // namespace internal
 } // namespace sml
 
-#endif // SML_IO_INTERNAL_PLY_BINARY_READER_H
+#endif // SML_IO_INTERNAL_PLY_READER_H

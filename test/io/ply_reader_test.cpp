@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// read_binary_ply reads what CGAL's read_polygon_soup reads, faster (ply_binary_reader.h).
+// read_ply reads what CGAL's read_polygon_soup reads, faster (ply_reader.h).
 #include <sml/error.h>
-#include <sml/io/internal/ply_binary_reader.h>
+#include <sml/io/internal/ply_reader.h>
 
 #include "io/io_test_util.h"
 
@@ -15,11 +15,11 @@
 #include <string>
 #include <vector>
 
-namespace sml_ply_binary_reader_test {
+namespace sml_ply_reader_test {
 
 using sml::Point_3;
 using sml::internal::Polygon_list;
-using sml::internal::read_binary_ply;
+using sml::internal::read_ply;
 using sml_test::Scratch_dir;
 
 namespace {
@@ -74,7 +74,7 @@ Soup by_sml(const std::filesystem::path& path)
 {
   Soup s;
   Polygon_list list;
-  EXPECT_TRUE(read_binary_ply(path, s.points, list)) << path;
+  EXPECT_TRUE(read_ply(path, s.points, list)) << path;
   for (std::size_t i = 0; i < list.size(); ++i) s.polygons.emplace_back(list[i], list[i] + list.size_of(i));
   return s;
 }
@@ -115,7 +115,7 @@ std::string rich_file(bool big_endian, std::string& header)
 
 } // namespace
 
-TEST(Ply_binary_reader, ReadsWhatCgalReadsInBothByteOrders)
+TEST(Ply_reader, ReadsWhatCgalReadsInBothByteOrders)
 {
   Scratch_dir dir;
   for (const bool big : {false, true}) {
@@ -132,7 +132,7 @@ TEST(Ply_binary_reader, ReadsWhatCgalReadsInBothByteOrders)
   }
 }
 
-TEST(Ply_binary_reader, FloatCoordinatesUnsignedIndicesAndSeveralVertexElements)
+TEST(Ply_reader, FloatCoordinatesUnsignedIndicesAndSeveralVertexElements)
 {
   Scratch_dir dir;
   const std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\n"
@@ -151,24 +151,18 @@ TEST(Ply_binary_reader, FloatCoordinatesUnsignedIndicesAndSeveralVertexElements)
   EXPECT_EQ(mine.points[2].x(), double(2.1f));
 }
 
-TEST(Ply_binary_reader, LeavesToCgalWhatItDoesNotRead)
+TEST(Ply_reader, LeavesToCgalWhatItDoesNotRead)
 {
   Scratch_dir dir;
   std::vector<Point_3> points{Point_3(9, 9, 9)};
   Polygon_list polygons;
   polygons.append({{7}});
-  // ASCII.
-  sml_test::write_text(dir.path() / "a.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
-                                             "property float y\nproperty float z\nelement face 1\n"
-                                             "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n"
-                                             "0 1 0\n3 0 1 2\n");
-  EXPECT_FALSE(read_binary_ply(dir.path() / "a.ply", points, polygons));
   // Indices of a type CGAL does not read (int16), and faces without indices.
   for (const std::string faces : {"property list uchar short vertex_indices\n", "property int flag\n"}) {
     const std::string header = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
                                "property float y\nproperty float z\nelement face 0\n" + faces + "end_header\n";
     write(dir.path() / "b.ply", header, "");
-    EXPECT_FALSE(read_binary_ply(dir.path() / "b.ply", points, polygons)) << faces;
+    EXPECT_FALSE(read_ply(dir.path() / "b.ply", points, polygons)) << faces;
   }
   // Untouched.
   ASSERT_EQ(points.size(), 1u);
@@ -177,7 +171,7 @@ TEST(Ply_binary_reader, LeavesToCgalWhatItDoesNotRead)
   EXPECT_EQ(polygons.indices, (std::vector<std::size_t>{7}));
 }
 
-TEST(Ply_binary_reader, ShortBodiesAndNegativeCountsAreMalformed)
+TEST(Ply_reader, ShortBodiesAndNegativeCountsAreMalformed)
 {
   Scratch_dir dir;
   std::string header;
@@ -189,7 +183,7 @@ TEST(Ply_binary_reader, ShortBodiesAndNegativeCountsAreMalformed)
                                  body.size() - 20, body.size() - 1}) {
     write(dir.path() / "cut.ply", header, body.substr(0, keep));
     try {
-      read_binary_ply(dir.path() / "cut.ply", points, polygons);
+      read_ply(dir.path() / "cut.ply", points, polygons);
       ADD_FAILURE() << "a body of " << keep << " bytes was read";
     } catch (const sml::Input_error& e) {
       EXPECT_NE(std::string(e.what()).find("malformed or truncated"), std::string::npos) << e.what();
@@ -202,11 +196,72 @@ TEST(Ply_binary_reader, ShortBodiesAndNegativeCountsAreMalformed)
                                "property list char int vertex_indices\nend_header\n";
   write(dir.path() / "neg.ply", negative, Body(false).put(std::int8_t(-1)).bytes());
   try {
-    read_binary_ply(dir.path() / "neg.ply", points, polygons);
+    read_ply(dir.path() / "neg.ply", points, polygons);
     ADD_FAILURE() << "a negative count was read";
   } catch (const sml::Input_error& e) {
     EXPECT_NE(std::string(e.what()).find("negative count"), std::string::npos) << e.what();
   }
 }
 
-} // namespace sml_ply_binary_reader_test
+TEST(Ply_reader, AsciiReadsWhatCgalReads)
+{
+  Scratch_dir dir;
+  const std::string text =
+    "ply\nformat ascii 1.0\ncomment by the test\nelement vertex 4\nproperty float nx\nproperty double x\n"
+    "property double y\nproperty uchar red\nproperty double z\nelement face 3\nproperty uchar flag\n"
+    "property list uchar int vertex_indices\nproperty list uchar float texcoord\nend_header\n"
+    "0.5 0 0 200 0\n1 1.5 0 200 0\n2 1.5 2.25 7 1e-7\n3 -3.125 1 0 7\n"
+    "1 3 0 1 2 2 0.5 0.25\n0 4 0 2 3 1 0\n7 3 3 -2 1 4 1 2 3 4\n";
+  sml_test::write_text(dir.path() / "a.ply", text);
+  const Soup mine = by_sml(dir.path() / "a.ply");
+  expect_same(mine, by_cgal(dir.path() / "a.ply"));
+  ASSERT_EQ(mine.polygons.size(), 3u);
+  EXPECT_EQ(mine.points[2].z(), 1e-7);
+  // CRLF line ends, several values to a line: the same.
+  std::string crlf;
+  for (const char c : text) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  sml_test::write_text(dir.path() / "crlf.ply", crlf);
+  expect_same(by_sml(dir.path() / "crlf.ply"), mine);
+}
+
+TEST(Ply_reader, AsciiListsLongerThanTheFileAndWordsAreMalformed)
+{
+  Scratch_dir dir;
+  const std::string header = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                             "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n"
+                             "0 0 0\n1 0 0\n0 1 0\n";
+  std::vector<Point_3> points;
+  Polygon_list polygons;
+  const std::pair<const char*, const char*> cases[] = {
+    {"2000000000 0 1 2\n", "more than the rest of the file holds"},  // CGAL allocated 8 GB for it
+    {"3 0 1\n", "the file ends before property vertex_indices"},
+    {"3 0 one 2\n", "'one', expected an integer"},
+    {"-3 0 1 2\n", "expected an integer from 0"},
+    {"3 0 1 4000000000\n", "expected an integer from -2147483648 to 2147483647"}};
+  for (const auto& [body, what] : cases) {
+    sml_test::write_text(dir.path() / "bad.ply", header + body);
+    try {
+      read_ply(dir.path() / "bad.ply", points, polygons);
+      ADD_FAILURE() << body << " was read";
+    } catch (const sml::Input_error& e) {
+      EXPECT_NE(std::string(e.what()).find("malformed or truncated ASCII PLY body: element 'face' item 0 of 1"),
+                std::string::npos)
+        << e.what();
+      EXPECT_NE(std::string(e.what()).find(what), std::string::npos) << e.what();
+    }
+  }
+  sml_test::write_text(dir.path() / "word.ply", "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n"
+                                                "property float y\nproperty float z\nelement face 0\n"
+                                                "property list uchar int vertex_indices\nend_header\n0 zero 0\n");
+  try {
+    read_ply(dir.path() / "word.ply", points, polygons);
+    ADD_FAILURE() << "a word was read as a coordinate";
+  } catch (const sml::Input_error& e) {
+    EXPECT_NE(std::string(e.what()).find("element 'vertex' item 0 of 1: property y: 'zero', expected a number"),
+              std::string::npos)
+      << e.what();
+  }
+  EXPECT_TRUE(points.empty());
+}
+
+} // namespace sml_ply_reader_test
