@@ -226,6 +226,12 @@ TEST(ReadMesh, BadInputIsReportedWithTheFile)
   write_text(dir / "noz.ply", "ply\nformat binary_little_endian 1.0\nelement vertices 2\nproperty float x\n"
                               "property float y\nproperty uchar red\nend_header\n");
   expect_input_error([&] { read_mesh(dir / "noz.ply"); }, {"noz.ply:3", "element vertices: no property z"});
+  // Found by fuzz_mesh (seed 7): CGAL sized an ASCII PLY list by its count, gigabytes from a short file.
+  write_text(dir / "list.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+                               "property float z\nelement face 1\nproperty list int int vertex_indices\nend_header\n"
+                               "0 0 0\n1 0 0\n0 1 0\n1999999999 0 1 2\n");
+  expect_input_error([&] { read_mesh(dir / "list.ply"); },
+                     {"list.ply", "element 'face' item 0 of 1", "more than the rest of the file holds"});
   // Found by fuzz_mesh: CGAL read an STOFF vertex line's texture coordinates unchecked.
   write_text(dir / "texture.off", "STOFF\n4 0\n1 0 #0 01 0\n0 0 1\n 1 3");
   expect_input_error([&] { read_mesh(dir / "texture.off"); }, {"texture.off:5", "vertex 1: expected three coordinates"});
