@@ -59,7 +59,7 @@ inline void add_synth_options(CLI::App& cmd, Synth_args& a)
                  "base | hard | harder: the preset's calibrated --confusion, argmax pixel accuracy about 0.055 "
                  "(hard) or 0.15 (harder) below the preset's (street 0.61 -> 0.55, 0.46); base = the preset")
     ->check(CLI::IsMember({"base", "hard", "harder"}))->excludes(confusion);
-  cmd.add_option("--faces", a.faces, "Approximate number of faces")->check(CLI::Range(std::size_t(100), std::size_t(5000000)))->capture_default_str();
+  cmd.add_option("--faces", a.faces, "Approximate number of faces")->check(CLI::Range(std::size_t(100), std::size_t(100000000)))->capture_default_str();
   cmd.add_option("--views", a.views, "Number of views")->check(CLI::Range(1, 1000))->capture_default_str();
   cmd.add_option("--width", a.width, "Image width")->check(CLI::Range(16, 20000))->capture_default_str();
   cmd.add_option("--height", a.height, "Image height")->check(CLI::Range(16, 20000))->capture_default_str();
