@@ -133,8 +133,9 @@ std::shared_ptr<Process_group> start_mpi_world_group(int& argc, char**& argv)
 {
   if (world()) return world();
   int provided = MPI_THREAD_SINGLE;
-  // The data term sends and receives from whichever TBB thread runs its
-  // serial filter, one call at a time: MPI_THREAD_SERIALIZED.
+  // The data term sends and receives from its exchange thread while the
+  // main thread renders, and the other stages call from the main thread, one
+  // call at a time: MPI_THREAD_SERIALIZED.
   check(MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided), "MPI_Init_thread");
   if (provided < MPI_THREAD_SERIALIZED)
     throw std::runtime_error("MPI: this MPI library gives thread level " + std::to_string(provided) +
