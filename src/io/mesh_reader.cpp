@@ -162,15 +162,8 @@ void check_ply_header(const std::filesystem::path& path)
       // PLY types, and floating-point vertex coordinates.
       std::vector<std::string> tok;
       for (std::string w; words >> w;) tok.push_back(w);
-      auto scalar = [](const std::string& t) {
-        static const char* types[] = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
-                                      "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
-        for (const char* k : types)
-          if (t == k) return true;
-        return false;
-      };
-      const bool ok = (tok.size() == 2 && scalar(tok[0])) ||
-                      (tok.size() == 4 && tok[0] == "list" && scalar(tok[1]) && scalar(tok[2]));
+      const bool ok = (tok.size() == 2 && is_ply_scalar_type(tok[0])) ||
+                      (tok.size() == 4 && tok[0] == "list" && is_ply_scalar_type(tok[1]) && is_ply_scalar_type(tok[2]));
       if (!ok)
         throw Input_error(path, number, "expected 'property <type> <name>' or 'property list <type> <type> <name>' "
                                         "with PLY types (char .. double, int8 .. float64)");

@@ -118,6 +118,7 @@ void write_labeled_obj(const std::filesystem::path& obj_path, const Mesh& mesh, 
         out += '\n';
         current = l;
       }
+      // The file's vertex order, as write_labeled_ply; OBJ indices are 1-based.
       const std::array<std::uint32_t, 3> t = order.face(face_descriptor(static_cast<Mesh::size_type>(i)));
       out += "f ";
       append_uint(out, std::size_t(t[0]) + 1);

@@ -229,6 +229,12 @@ private:
 
 } // namespace
 
+bool is_ply_scalar_type(const std::string& type)
+{
+  Type ignored;
+  return parse_type(type, ignored);
+}
+
 bool read_ply(const std::filesystem::path& path, std::vector<Point_3>& points, Polygon_list& polygons)
 {
   // Mapped, not copied: the body is read once, in place.

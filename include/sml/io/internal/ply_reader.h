@@ -32,6 +32,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace sml {
@@ -57,6 +58,10 @@ struct Polygon_list
     }
   }
 };
+
+/// Whether `type` is one of PLY's scalar types (char .. double, int8 .. float64),
+/// the one list that check_ply_header and read_ply both use.
+bool is_ply_scalar_type(const std::string& type);
 
 /// Reads the points and polygons of a PLY file (ASCII, binary little- or
 /// big-endian) whose header check_ply_header has accepted. Returns false,
