@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <sml/data_term.h>
 #include <sml/error.h>
+#include <sml/internal/object_pool.h>
 #include <sml/internal/process_group.h>
 #include <sml/internal/tile_jobs.h>
 #include <sml/io/likelihood_io.h>
@@ -361,19 +362,7 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
   }
 
   // Slot maps are large (4 bytes per face); keep one per token in flight.
-  std::mutex pool_mutex;
-  std::vector<std::unique_ptr<internal::Slot_map>> pool;
-  auto take_slots = [&]() {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    if (pool.empty()) return std::make_unique<internal::Slot_map>(F);
-    auto s = std::move(pool.back());
-    pool.pop_back();
-    return s;
-  };
-  auto give_slots = [&](std::unique_ptr<internal::Slot_map> s) {
-    std::lock_guard<std::mutex> lock(pool_mutex);
-    pool.push_back(std::move(s));
-  };
+  internal::Object_pool<internal::Slot_map> slot_maps;
 
   if (!options.views_read.empty() && options.views_read.size() != views.size())
     throw std::invalid_argument("data term: views_read has " + std::to_string(options.views_read.size()) +
@@ -409,9 +398,9 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     out.coverage.width = image.width();
     out.coverage.height = image.height();
     out.coverage.used = true;
-    auto slots = take_slots();
+    auto slots = slot_maps.take([F] { return std::make_unique<internal::Slot_map>(F); });
     internal::accumulate_view(image, buffer, C, *slots, out);
-    give_slots(std::move(slots));
+    slot_maps.give(std::move(slots));
   };
   // Views are added in scene order: the sums do not depend on the threads or
   // the processes. A view without evidence adds nothing, not even the area it sees.
