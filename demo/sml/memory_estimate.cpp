@@ -137,13 +137,15 @@ View_scores scores_of(const View& v, double network_scale)
 //    calibrated with /usr/bin/time -v (maximum resident set size) on synthesized street
 //    scenes, --threads 2: 20k / 100k / 400k faces, 2 views of 320x240 uint8: 63 / 113 /
 //    301 MB, about 640 bytes per face; plus the program itself (64 MiB);
+//    (The rasterizer's face blocks, 4 bytes per face, came later and are within it.)
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
 //    camera scaled to its likelihood image: a 100000x75000 camera with 320x240 maps
-//    renders 320x240), the rasterizer's projected vertices (24 bytes per vertex), row
-//    ranges and flags (9 per face), the slot map (4 per face) and the view's sums (at
-//    most every face: 8 + 8 C bytes);
+//    renders 320x240), the rasterizer's projected vertices and their stamps (28 bytes
+//    per vertex), the faces it looks at, their row ranges and the flags (13 per face;
+//    Raster_scratch, kept from view to view), the slot map (4 per face) and the view's
+//    sums (at most every face: 8 + 8 C bytes);
 //  - after the data term, --overlays renders one view at a time: its scores, buffers
 //    and three RGB panels (about 20 bytes per pixel of the scores).
 // The total gets 25% of headroom, so that the estimate errs on the side of refusing. (It
@@ -155,7 +157,7 @@ std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, do
   const std::uint64_t faces = scene.mesh.number_of_faces();
   const std::uint64_t vertices = scene.mesh.number_of_vertices();
   const std::uint64_t classes = static_cast<std::uint64_t>(std::max(1, scene.num_classes()));
-  const std::uint64_t per_view_mesh = 24 * vertices + (9 + 4 + 8 + 8 * classes) * faces;
+  const std::uint64_t per_view_mesh = 28 * vertices + (13 + 4 + 8 + 8 * classes) * faces;
   std::uint64_t largest_view = 0, largest_overlay = 0;
   for (const View& v : scene.views) {
     const View_scores s = scores_of(v, network_scale);

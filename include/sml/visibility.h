@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include <atomic>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -53,17 +54,23 @@ struct Visibility_options
   bool record_subpixel_faces = true;
   /// Relative depth tolerance of the sub-pixel centroid test.
   double subpixel_depth_tolerance = 1e-3;
+  /// Rasterizer: skip, without looking at them one by one, the faces of
+  /// blocks of nearby faces (256) whose bounding box is wholly outside one
+  /// side of the view's frustum, so that the cost of a view follows what it
+  /// may see rather than the mesh's size. The context builds the blocks once,
+  /// at its 9th render that asks for them (building costs about what 10 to
+  /// 30 views save, so the first 8 look at every face). The buffers are the
+  /// same bit for bit either way (tested), so it is not part of a visibility
+  /// cache entry's key; false looks at every face (for tests and measurements).
+  bool cull_by_blocks = true;
 };
 
-/// Precomputed geometry for visibility queries on one mesh, shared by all
-/// views and threads (read-only after construction): the flat triangle arrays
-/// and, built on first use of the ray-casting backend, a CGAL AABB tree over
-/// them (one primitive per face index; no halfedge mesh is needed).
 /// Whether a view may see anything of an axis-aligned box (world
 /// coordinates): false only when the box is certainly invisible, that is when
-/// its eight corners lie behind the camera (depth <= 0) or all outside one
-/// side of the view's frustum, the undistorted image grown by a margin of
-/// max(2, max(width, height) / 8) pixels. Visibility_context::render clips
+/// its eight corners lie behind the camera (depth < 0) or all outside one
+/// side of the view's frustum (beyond the rounding of camera coordinates),
+/// the undistorted image grown by a margin of max(2, max(width, height) / 8)
+/// pixels. Visibility_context::render clips
 /// against the same kind of frustum with a margin of 2 pixels of the
 /// resolution it renders at, so for a likelihood image of at least 16 pixels
 /// on its longer side (any uniform scaling of the camera down to that) no
@@ -73,6 +80,10 @@ struct Visibility_options
 /// degrees are bounded by their depth only.
 bool box_may_be_visible(const Camera& camera, const Pose& pose, const Eigen::AlignedBox3d& box);
 
+/// Precomputed geometry for visibility queries on one mesh, shared by all
+/// views and threads (read-only after construction): the flat triangle arrays
+/// and, built on first use of the ray-casting backend, a CGAL AABB tree over
+/// them (one primitive per face index; no halfedge mesh is needed).
 class Visibility_context
 {
 public:
@@ -123,12 +134,21 @@ private:
   explicit Visibility_context(std::unique_ptr<const Triangle_arrays> triangles);
   struct Aabb_tree_holder;
   const Aabb_tree_holder& aabb_tree() const;
+  struct Face_blocks_holder;
+  /// The blocks from the 9th call on (built then, once), null before.
+  const Face_blocks_holder* face_blocks() const;
 
   std::unique_ptr<const Triangle_arrays> m_own_triangles; ///< when made from a mesh
   const Triangle_arrays* m_triangles;
   std::vector<std::uint32_t> m_used_vertices; ///< vertices of at least one face, ascending
   mutable std::unique_ptr<Aabb_tree_holder> m_tree;
   mutable std::once_flag m_tree_once;
+  mutable std::unique_ptr<Face_blocks_holder> m_blocks; ///< built at the 9th render asking for them
+  mutable std::once_flag m_blocks_once;
+  mutable std::atomic<std::uint64_t> m_block_requests{0};
+  mutable std::atomic<const Face_blocks_holder*> m_blocks_ready{nullptr}; ///< set once they are built
+  struct Scratch_pool;  ///< the rasterizer's working memory, kept from view to view
+  std::unique_ptr<Scratch_pool> m_scratch;
 };
 
 } // namespace sml

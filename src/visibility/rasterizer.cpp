@@ -55,13 +55,6 @@ struct Screen_point
   double inv_z = 0.0;
 };
 
-struct Projected_vertex
-{
-  std::int32_t x = 0, y = 0; // fixed point, valid if code == 0
-  double inv_z = 0.0;
-  std::uint8_t code = 0;
-};
-
 /// Edge rule: the edge from a to b (triangles ordered so that the interior has
 /// positive edge functions; with y down, that is clockwise on screen) is a top
 /// edge if horizontal going right, a left edge if going up. The rule is
@@ -74,48 +67,78 @@ class Rasterizer
 {
 public:
   Rasterizer(const Triangle_arrays& tris, const Camera& camera, const Pose& pose, const View_frustum& frustum,
-             Face_id_buffer& buffer)
-    : m_tris(tris), m_camera(camera), m_pose(pose), m_frustum(frustum), m_buffer(buffer)
+             Face_id_buffer& buffer, Raster_scratch& scratch)
+    : m_tris(tris), m_camera(camera), m_pose(pose), m_frustum(frustum), m_buffer(buffer),
+      m_vertices(scratch.vertices), m_live(scratch.live), m_row_begin(scratch.row_begin), m_row_last(scratch.row_last),
+      m_pinhole(!camera.has_distortion()), m_fx(camera.fx()), m_fy(camera.fy()), m_cx(camera.cx()), m_cy(camera.cy())
   {}
 
-  void project_vertices()
+  /// Chooses the faces to look at: with `blocks`, those of blocks not wholly
+  /// outside the frustum (each face of the others would fail the culling test
+  /// of find_row_ranges: its three vertices are outside one plane), else
+  /// every face; `culled` flags the faces skipped. Then projects the vertices
+  /// those faces use (with blocks, only the vertices of live faces).
+  void choose_faces_and_project(const Face_blocks* blocks, Raster_scratch& scratch)
   {
-    m_vertices.resize(m_tris.points.size());
-    // Without distortion, Camera::project reduces to this (same operations,
-    // same bits), inlined here because it is the per-vertex cost.
-    const bool pinhole = !m_camera.has_distortion();
-    const double fx = m_camera.fx(), fy = m_camera.fy(), cx = m_camera.cx(), cy = m_camera.cy();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m_vertices.size(), 4096),
+    const std::size_t num_faces = m_tris.num_faces(), num_vertices = m_tris.points.size();
+    // Every projected entry gets its code, and its position wherever the code
+    // is 0 (the only entries read), so the array is not cleared between views:
+    // entries of vertices not projected this view are never read.
+    m_vertices.resize(num_vertices);
+    if (blocks == nullptr) {
+      if (!scratch.live_is_every_face || m_live.size() != num_faces) {  // else still the list of every face
+        m_live.resize(num_faces);
+        for (std::size_t f = 0; f < num_faces; ++f) m_live[f] = std::uint32_t(f);
+        scratch.live_is_every_face = true;
+      }
+      scratch.culled.assign(num_faces, 0);
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_vertices, 4096),
+                        [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t v = r.begin(); v != r.end(); ++v) project(v);
+                        });
+      return;
+    }
+    scratch.live_is_every_face = false;
+    faces_of_live_blocks(*blocks, num_faces, m_pose, m_frustum, m_live, scratch.culled);
+    // A vertex shared by live faces is projected once: by the task that
+    // stamps it first with this view's number.
+    if (scratch.stamps_size != num_vertices) {
+      scratch.stamps.reset(new std::atomic<std::uint32_t>[num_vertices]);
+      for (std::size_t v = 0; v < num_vertices; ++v) scratch.stamps[v].store(0, std::memory_order_relaxed);
+      scratch.stamps_size = num_vertices;
+      scratch.stamp = 0;
+    }
+    if (++scratch.stamp == 0) {  // the counter wrapped: start again
+      for (std::size_t v = 0; v < num_vertices; ++v) scratch.stamps[v].store(0, std::memory_order_relaxed);
+      scratch.stamp = 1;
+    }
+    const std::uint32_t stamp = scratch.stamp;
+    std::atomic<std::uint32_t>* const stamps = scratch.stamps.get();
+    // The live faces' vertices: each is checked by a plain load first, so
+    // the exchange (a locked instruction) runs about once per vertex.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, m_live.size(), 4096),
                       [&](const tbb::blocked_range<std::size_t>& r) {
-                        for (std::size_t v = r.begin(); v != r.end(); ++v) {
-                          const Eigen::Vector3d c = to_camera(m_tris.points[v]);
-                          Projected_vertex& pv = m_vertices[v];
-                          pv.code = m_frustum.outcode(c);
-                          if (pv.code != 0) continue;
-                          Eigen::Vector2d px;
-                          if (pinhole)
-                            px = Eigen::Vector2d(fx * (c.x() / c.z()) + cx, fy * (c.y() / c.z()) + cy);
-                          else
-                            m_camera.project(c, px);
-                          pv.x = std::int32_t(to_fixed(px.x()));
-                          pv.y = std::int32_t(to_fixed(px.y()));
-                          pv.inv_z = 1.0 / c.z();
-                        }
+                        for (std::size_t i = r.begin(); i != r.end(); ++i)
+                          for (const std::uint32_t v : m_tris.triangles[m_live[i]])
+                            if (stamps[v].load(std::memory_order_relaxed) != stamp &&
+                                stamps[v].exchange(stamp, std::memory_order_relaxed) != stamp)
+                              project(v);
                       });
   }
 
   /// Culls faces and finds the rows each one may cover (empty when it covers
   /// no pixel centre); `culled` flags faces that cannot be visible at all.
+  /// Looks at the faces choose_faces_and_project chose.
   void find_row_ranges(bool cull_back_faces, std::vector<std::uint8_t>& culled)
   {
-    const std::size_t num_faces = m_tris.num_faces();
-    m_row_begin.assign(num_faces, INT32_MAX);
-    m_row_last.assign(num_faces, INT32_MIN);
-    culled.assign(num_faces, 0);
+    const std::size_t num_live = m_live.size();
+    m_row_begin.assign(num_live, INT32_MAX);
+    m_row_last.assign(num_live, INT32_MIN);
     const Eigen::Vector3d eye = m_pose.center();
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_faces, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_live, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
       Screen_point poly[max_polygon];
-      for (std::size_t f = r.begin(); f != r.end(); ++f) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const std::size_t f = m_live[i];
         const auto& t = m_tris.triangles[f];
         const std::uint8_t c0 = m_vertices[t[0]].code, c1 = m_vertices[t[1]].code, c2 = m_vertices[t[2]].code;
         if ((c0 & c1 & c2) != 0 || (cull_back_faces && is_back_face(m_tris, f, eye))) {
@@ -125,19 +148,19 @@ public:
         const int n = screen_polygon(f, c0 | c1 | c2, poly);
         if (n < 3) continue;
         std::int64_t xmin = poly[0].x, xmax = xmin, ymin = poly[0].y, ymax = ymin;
-        for (int i = 1; i < n; ++i) {
-          xmin = std::min(xmin, poly[i].x);
-          xmax = std::max(xmax, poly[i].x);
-          ymin = std::min(ymin, poly[i].y);
-          ymax = std::max(ymax, poly[i].y);
+        for (int k = 1; k < n; ++k) {
+          xmin = std::min(xmin, poly[k].x);
+          xmax = std::max(xmax, poly[k].x);
+          ymin = std::min(ymin, poly[k].y);
+          ymax = std::max(ymax, poly[k].y);
         }
         const std::int64_t col0 = std::max<std::int64_t>(0, first_centre_from(xmin));
         const std::int64_t col1 = std::min<std::int64_t>(m_buffer.width - 1, last_centre_to(xmax));
         const std::int64_t row0 = std::max<std::int64_t>(0, first_centre_from(ymin));
         const std::int64_t row1 = std::min<std::int64_t>(m_buffer.height - 1, last_centre_to(ymax));
         if (col0 > col1 || row0 > row1) continue; // covers no pixel centre
-        m_row_begin[f] = std::int32_t(row0);
-        m_row_last[f] = std::int32_t(row1);
+        m_row_begin[i] = std::int32_t(row0);
+        m_row_last[i] = std::int32_t(row1);
       }
     });
   }
@@ -148,19 +171,38 @@ public:
   void rasterize_rows(int row_begin, int row_end)
   {
     Screen_point poly[max_polygon];
-    const std::size_t num_faces = m_tris.num_faces();
-    for (std::size_t f = 0; f < num_faces; ++f) {
-      if (m_row_last[f] < row_begin || m_row_begin[f] >= row_end) continue;
+    const std::size_t num_live = m_live.size();
+    for (std::size_t i = 0; i < num_live; ++i) {
+      if (m_row_last[i] < row_begin || m_row_begin[i] >= row_end) continue;
+      const std::size_t f = m_live[i];
       const auto& t = m_tris.triangles[f];
       const std::uint8_t codes = m_vertices[t[0]].code | m_vertices[t[1]].code | m_vertices[t[2]].code;
       const int n = screen_polygon(f, codes, poly);
-      for (int i = 1; i + 1 < n; ++i)
-        triangle(poly[0], poly[i], poly[i + 1], std::int32_t(f), row_begin, row_end);
+      for (int k = 1; k + 1 < n; ++k)
+        triangle(poly[0], poly[k], poly[k + 1], std::int32_t(f), row_begin, row_end);
     }
   }
 
 private:
   Eigen::Vector3d to_camera(const Eigen::Vector3d& p) const { return m_pose.R * p + m_pose.t; }
+
+  void project(std::size_t v)
+  {
+    const Eigen::Vector3d c = to_camera(m_tris.points[v]);
+    Projected_vertex& pv = m_vertices[v];
+    pv.code = m_frustum.outcode(c);
+    if (pv.code != 0) return;
+    Eigen::Vector2d px;
+    // Without distortion, Camera::project reduces to this (same operations,
+    // same bits), inlined here because it is the per-vertex cost.
+    if (m_pinhole)
+      px = Eigen::Vector2d(m_fx * (c.x() / c.z()) + m_cx, m_fy * (c.y() / c.z()) + m_cy);
+    else
+      m_camera.project(c, px);
+    pv.x = std::int32_t(to_fixed(px.x()));
+    pv.y = std::int32_t(to_fixed(px.y()));
+    pv.inv_z = 1.0 / c.z();
+  }
 
   /// The face as a convex screen polygon: its triangle, or what remains of it
   /// after clipping against the planes in `codes`. Returns the vertex count.
@@ -307,19 +349,29 @@ private:
   const Pose& m_pose;
   const View_frustum& m_frustum;
   Face_id_buffer& m_buffer;
-  std::vector<Projected_vertex> m_vertices;
-  std::vector<std::int32_t> m_row_begin, m_row_last;
+  // The scratch's (Raster_scratch): kept from view to view.
+  std::vector<Projected_vertex>& m_vertices;
+  std::vector<std::uint32_t>& m_live;                  ///< faces looked at, ascending
+  std::vector<std::int32_t>& m_row_begin, & m_row_last; ///< per entry of m_live
+  const bool m_pinhole;
+  const double m_fx, m_fy, m_cx, m_cy;
 };
 
 } // namespace
 
 void rasterize(const Triangle_arrays& tris, const Camera& camera, const Pose& pose, const View_frustum& frustum,
-               const Visibility_options& options, Face_id_buffer& buffer, std::vector<std::uint8_t>& culled)
+               const Visibility_options& options, const Face_blocks* blocks, Face_id_buffer& buffer,
+               Raster_scratch& scratch)
 {
-  if (buffer.width <= 0 || buffer.height <= 0) return;
-  Rasterizer raster(tris, camera, pose, frustum, buffer);
-  raster.project_vertices();
-  raster.find_row_ranges(options.cull_back_faces, culled);
+  if (buffer.width <= 0 || buffer.height <= 0) {
+    scratch.live.clear();
+    scratch.live_is_every_face = false;
+    scratch.culled.clear();
+    return;
+  }
+  Rasterizer raster(tris, camera, pose, frustum, buffer, scratch);
+  raster.choose_faces_and_project(blocks, scratch);
+  raster.find_row_ranges(options.cull_back_faces, scratch.culled);
   // Row bands are owned by one task each; every band scans the face ranges,
   // which is cheap next to rasterizing, so one band per thread is enough.
   const int num_bands = std::clamp(tbb::this_task_arena::max_concurrency(), 1, buffer.height);

@@ -36,7 +36,8 @@ double projected_area(const Camera& camera, const View_frustum& frustum, const E
 
 void record_subpixel_faces(const Triangle_arrays& tris, const Camera& camera, const Pose& pose,
                            const View_frustum& frustum, const Visibility_options& options,
-                           const std::vector<std::uint8_t>& culled, Face_id_buffer& buffer)
+                           const std::vector<std::uint8_t>& culled, Face_id_buffer& buffer,
+                           const std::vector<std::uint32_t>* candidates)
 {
   const std::size_t num_faces = tris.num_faces();
   // Faces that own a pixel, as a bitset: one pass over the buffer instead of
@@ -49,15 +50,18 @@ void record_subpixel_faces(const Triangle_arrays& tris, const Camera& camera, co
   const double tolerance = 1.0 + options.subpixel_depth_tolerance;
   const int width = buffer.width, height = buffer.height;
 
-  // Fixed chunks, concatenated in order: the list is in face order whatever
-  // the number of threads.
+  // Fixed chunks of the candidates (every face, or the ascending list given),
+  // concatenated in order: the list is in face order whatever the number of
+  // threads.
+  const std::size_t num_candidates = candidates != nullptr ? candidates->size() : num_faces;
   constexpr std::size_t chunk = 1 << 14;
-  const std::size_t num_chunks = (num_faces + chunk - 1) / chunk;
+  const std::size_t num_chunks = (num_candidates + chunk - 1) / chunk;
   std::vector<std::vector<Subpixel_face>> found(num_chunks);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, num_chunks), [&](const tbb::blocked_range<std::size_t>& r) {
     for (std::size_t k = r.begin(); k != r.end(); ++k) {
-      const std::size_t end = std::min(num_faces, (k + 1) * chunk);
-      for (std::size_t f = k * chunk; f < end; ++f) {
+      const std::size_t end = std::min(num_candidates, (k + 1) * chunk);
+      for (std::size_t n = k * chunk; n < end; ++n) {
+        const std::size_t f = candidates != nullptr ? (*candidates)[n] : n;
         if (seen[f >> 6] >> (f & 63) & 1) continue;
         if (!culled.empty() && culled[f]) continue;
         if (options.cull_back_faces && is_back_face(tris, f, eye)) continue;

@@ -119,6 +119,30 @@ View_frustum make_view_frustum(const Camera& camera, double near_z, double margi
   return fr;
 }
 
+bool box_outside_frustum(const Eigen::AlignedBox3d& box, const Pose& pose, const View_frustum& frustum)
+{
+  if (box.isEmpty() || !box.min().allFinite() || !box.max().allFinite()) return false;
+  // A vertex's camera coordinates R p + t are rounded by a few units of
+  // 2^-53 times |R||p| + |t|; so are the corners'. A plane's value is linear
+  // in them: a corner counts as outside only beyond 1e-10 of that scale
+  // (times the plane's slope), a million times the rounding.
+  const double scale = 3.0 * std::max(box.min().cwiseAbs().maxCoeff(), box.max().cwiseAbs().maxCoeff()) +
+                       pose.t.cwiseAbs().maxCoeff();
+  const double slope[5] = {0.0, std::abs(frustum.x_min), std::abs(frustum.x_max), std::abs(frustum.y_min),
+                           std::abs(frustum.y_max)};
+  Eigen::Vector3d corners[8];
+  for (int k = 0; k < 8; ++k) corners[k] = pose.to_camera(box.corner(Eigen::AlignedBox3d::CornerType(k)));
+  int index = 0;
+  for (std::uint8_t plane = outside_near; plane <= outside_bottom; plane <<= 1, ++index) {
+    const double tolerance = 1e-10 * scale * (1.0 + slope[index]);
+    if (!std::isfinite(tolerance)) continue;  // a side at infinity (wide-angle lenses) clips nothing
+    bool all_outside = true;
+    for (int k = 0; k < 8 && all_outside; ++k) all_outside = frustum.plane_value(plane, corners[k]) < -tolerance;
+    if (all_outside) return true;
+  }
+  return false;
+}
+
 } // namespace internal
 
 bool box_may_be_visible(const Camera& camera, const Pose& pose, const Eigen::AlignedBox3d& box)
@@ -128,15 +152,7 @@ bool box_may_be_visible(const Camera& camera, const Pose& pose, const Eigen::Ali
   // holds render's. Each side is a half-space through the camera centre, so
   // eight corners outside one side put the whole box outside it.
   const double margin = std::max(2.0, double(std::max(camera.width, camera.height)) / 8.0);
-  internal::View_frustum frustum = internal::make_view_frustum(camera, 0.0, margin);
-  std::uint8_t all_outside = 0xff;
-  for (int k = 0; k < 8; ++k) {
-    const Eigen::Vector3d c = pose.to_camera(box.corner(Eigen::AlignedBox3d::CornerType(k)));
-    std::uint8_t code = frustum.outcode(c);
-    if (c.z() <= 0.0) code |= internal::outside_near;
-    all_outside &= code;
-  }
-  return all_outside == 0;
+  return !internal::box_outside_frustum(box, pose, internal::make_view_frustum(camera, 0.0, margin));
 }
 
 } // namespace sml

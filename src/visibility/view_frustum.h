@@ -8,6 +8,7 @@
 #include <sml/camera.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cstdint>
 
@@ -60,6 +61,13 @@ struct View_frustum
 /// The frustum of `camera` with near plane `near_z` (> 0) and a margin of
 /// `margin_pixels` around the image.
 View_frustum make_view_frustum(const Camera& camera, double near_z, double margin_pixels = 2.0);
+
+/// Whether every point of `box` is outside one plane of `frustum` for the
+/// view `pose`, with room to spare for the rounding of camera coordinates:
+/// then every vertex of every face in the box gets that plane's outcode bit,
+/// and the rasterizer would cull each such face (all three vertices outside
+/// one plane). False when in doubt.
+bool box_outside_frustum(const Eigen::AlignedBox3d& box, const Pose& pose, const View_frustum& frustum);
 
 } // namespace internal
 } // namespace sml

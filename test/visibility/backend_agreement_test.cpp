@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdio>
 #include <set>
+#include <string>
 
 // The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
 namespace sml_backend_agreement_test {
@@ -208,6 +209,127 @@ TEST(Visibility_backends, SameResultWhateverTheThreadCount)
         }
       });
     }
+  }
+}
+
+// The scene with its faces in a shuffled order: the blocks of nearby faces
+// (face_blocks.h) are then anything but runs of the face index.
+sml::Mesh make_shuffled_scene()
+{
+  const sml::Triangle_arrays arrays = sml::make_triangle_arrays(scene());
+  std::vector<Eigen::Vector3d> p = arrays.points;
+  std::vector<std::array<int, 3>> t;
+  for (const auto& f : arrays.triangles) t.push_back({int(f[0]), int(f[1]), int(f[2])});
+  std::uint64_t state = 12345;
+  for (std::size_t i = t.size(); i > 1; --i) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(t[i - 1], t[std::size_t(state >> 33) % i]);
+  }
+  return sml_test::make_mesh(p, t);
+}
+
+void expect_same_buffers(const Face_id_buffer& a, const Face_id_buffer& b, const std::string& name)
+{
+  EXPECT_EQ(a.face, b.face) << name;
+  EXPECT_EQ(a.depth, b.depth) << name;
+  ASSERT_EQ(a.subpixel_faces.size(), b.subpixel_faces.size()) << name;
+  for (std::size_t k = 0; k < a.subpixel_faces.size(); ++k) {
+    EXPECT_EQ(a.subpixel_faces[k].face, b.subpixel_faces[k].face) << name;
+    EXPECT_EQ(a.subpixel_faces[k].x, b.subpixel_faces[k].x) << name;
+    EXPECT_EQ(a.subpixel_faces[k].y, b.subpixel_faces[k].y) << name;
+    EXPECT_EQ(a.subpixel_faces[k].area, b.subpixel_faces[k].area) << name;
+  }
+}
+
+TEST(Visibility_backends, SkippingBlocksOutsideTheFrustumChangesNoBit)
+{
+  // Views that see all, part or none of the scene, from outside and from
+  // inside, through distortion and a fisheye that reaches past 90 degrees
+  // (sides at infinity: only the near plane culls), with and without back-face
+  // culling; each rendered by looking at every face and by skipping blocks.
+  std::vector<Test_view> views = make_views();
+  views.push_back({"street level, narrow", make_camera(Camera_model::pinhole, {900, 900, 160, 120}, 320, 240),
+                   look_at({-25, -25, 1.5}, {-20, -25, 1.2})});
+  views.push_back({"looking away", make_camera(Camera_model::pinhole, {300, 300, 160, 120}, 320, 240),
+                   look_at({-35, -35, 25}, {-70, -70, 40})});
+  views.push_back({"corner, grazing", make_camera(Camera_model::opencv, {200, 200, 160, 120, -0.1, 0.01, 0, 0}, 320, 240),
+                   look_at({29, 29, 0.4}, {20, 25, 0.2})});
+  views.push_back({"fisheye past 90 degrees", make_camera(Camera_model::opencv_fisheye, {60, 60, 160, 120, 0, 0, 0, 0}, 320, 240),
+                   look_at({3, 3, 2}, {10, 3, 2})});
+  views.push_back({"above, looking down", make_camera(Camera_model::pinhole, {500, 500, 100, 100}, 200, 200),
+                   look_at({8, 8, 30}, {8, 8.001, 0})});
+  for (const bool shuffled : {false, true}) {
+    const sml::Mesh mesh = shuffled ? make_shuffled_scene() : scene();
+    const Visibility_context ctx(mesh);
+    // The context builds its blocks at the 9th render that asks for them.
+    Visibility_options warm_up;
+    for (int k = 0; k < 8; ++k) ctx.render(sml_test::make_pinhole(4, 4, 2, 2, 2), Pose(), warm_up);
+    for (const bool cull_back : {false, true})
+      for (const Test_view& v : views) {
+        Visibility_options all, blocks;
+        all.cull_back_faces = blocks.cull_back_faces = cull_back;
+        all.cull_by_blocks = false;
+        blocks.cull_by_blocks = true;
+        const std::string name = std::string(v.name) + (shuffled ? ", shuffled faces" : "") +
+                                 (cull_back ? ", back faces culled" : "");
+        const Face_id_buffer a = ctx.render(v.camera, v.pose, all);
+        const Face_id_buffer b = ctx.render(v.camera, v.pose, blocks);
+        expect_same_buffers(a, b, name);
+        // At a quarter of the resolution: more faces below a pixel.
+        const Camera small = v.camera.scaled_to(v.camera.width / 4, v.camera.height / 4);
+        expect_same_buffers(ctx.render(small, v.pose, all), ctx.render(small, v.pose, blocks), name + ", 1/4 size");
+      }
+  }
+}
+
+TEST(Visibility_backends, NearPlaneIsTheSameOnceTheBlocksAreBuilt)
+{
+  // near_plane_of_view scans every used vertex until the blocks are built,
+  // then only the blocks whose box may hold a nearer one: the same value,
+  // for cameras outside, inside, level with and behind parts of the scene.
+  for (const bool shuffled : {false, true}) {
+    const sml::Mesh mesh = shuffled ? make_shuffled_scene() : scene();
+    const Visibility_context fresh(mesh), built(mesh);
+    for (int k = 0; k < 9; ++k) built.render(sml_test::make_pinhole(4, 4, 2, 2, 2), Pose());
+    std::vector<Pose> poses;
+    for (const Test_view& v : make_views()) poses.push_back(v.pose);
+    std::uint64_t state = 99;
+    const auto uniform = [&](double lo, double hi) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return lo + (hi - lo) * double(state >> 11) / double(std::uint64_t(1) << 53);
+    };
+    for (int k = 0; k < 60; ++k) {
+      const Eigen::Vector3d eye(uniform(-40, 40), uniform(-40, 40), uniform(-1, 30));
+      const Eigen::Vector3d target(uniform(-30, 30), uniform(-30, 30), uniform(-2, 10));
+      if ((target - eye).norm() > 1e-3) poses.push_back(look_at(eye, target));
+    }
+    poses.push_back(look_at({0, 0, 5}, {1, 0, 5}));         // inside the sphere
+    poses.push_back(look_at({-12, -8, 1}, {-11, -8, 1}));   // inside a box
+    poses.push_back(look_at({0, -30, 0.001}, {0, 0, 0}));  // on the ground's edge
+    for (const Pose& pose : poses)
+      EXPECT_EQ(fresh.near_plane_of_view(pose), built.near_plane_of_view(pose))
+        << (shuffled ? "shuffled, " : "") << "eye " << pose.center().transpose();
+    EXPECT_GT(built.near_plane_of_view(poses.front()), 0.0);
+  }
+}
+
+TEST(Visibility_backends, PrintsRenderTimesWithAndWithoutBlocks)
+{
+  // Informative only (no assertion on time): a narrow view of a corner of
+  // the scene, which sees a few percent of its faces.
+  const Visibility_context ctx(scene());
+  const Camera camera = make_camera(Camera_model::pinhole, {1800, 1800, 800, 600}, 1600, 1200);
+  const Pose pose = look_at({-25, -25, 1.5}, {-20, -25, 1.2});
+  for (int k = 0; k < 9; ++k) ctx.render(camera.scaled_to(16, 12), pose);  // the blocks are built at the 9th
+  for (const bool blocks : {false, true, false, true}) {
+    Visibility_options o;
+    o.cull_by_blocks = blocks;
+    const auto t0 = std::chrono::steady_clock::now();
+    const Face_id_buffer b = ctx.render(camera, pose, o);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("  rasterize, %zu faces, narrow view 1600x1200, %s: %.4f s\n", ctx.triangles().num_faces(),
+                blocks ? "blocks skipped" : "every face looked at", s);
+    EXPECT_EQ(b.face.size(), 1600u * 1200u);
   }
 }
 
