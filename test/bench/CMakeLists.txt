@@ -26,6 +26,13 @@ add_executable(bench_seam_agreement bench_seam_agreement.cpp)
 target_link_libraries(bench_seam_agreement PRIVATE sml CLI11::CLI11)
 sml_precompiled_headers(bench_seam_agreement program)
 
+# bench_render_views --scene S: every view rendered looking at every face and
+# skipping the blocks of faces outside its frustum (the same buffers, checked;
+# the seconds of each). It needs a scene, so it has no smoke run in ctest.
+add_executable(bench_render_views bench_render_views.cpp)
+target_link_libraries(bench_render_views PRIVATE sml CLI11::CLI11)
+sml_precompiled_headers(bench_render_views program)
+
 # sml bench: the label pipeline stage by stage on synthesized street scenes
 # (doc/performance.md); the smoke run uses three tiny sizes so that the ratios,
 # the scaling fit, the solver comparison and the `sml label` cross-check all run.
