@@ -110,6 +110,29 @@ public:
     return all;
   }
 
+  void sum_over_processes(std::vector<std::uint64_t>& values) override
+  {
+    // The sizes first, so that a mismatch is an error rather than a hang or
+    // a sum of unrelated elements.
+    std::uint64_t n = values.size(), largest = 0;
+    MPI_Request request;
+    check(MPI_Iallreduce(&n, &largest, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
+    wait_politely(request, "MPI_Iallreduce");
+    std::uint64_t smallest = 0;
+    check(MPI_Iallreduce(&n, &smallest, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
+    wait_politely(request, "MPI_Iallreduce");
+    if (smallest != largest)
+      throw std::logic_error("process group: sum over processes of " + std::to_string(n) +
+                             " values where another process has " + std::to_string(n == smallest ? largest : smallest));
+    constexpr std::size_t piece = piece_bytes / sizeof(std::uint64_t);
+    for (std::size_t at = 0; at < values.size(); at += piece) {
+      const int count = int(std::min(piece, values.size() - at));
+      check(MPI_Iallreduce(MPI_IN_PLACE, values.data() + at, count, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD, &request),
+            "MPI_Iallreduce");
+      wait_politely(request, "MPI_Iallreduce");
+    }
+  }
+
   void barrier() override
   {
     MPI_Request request;

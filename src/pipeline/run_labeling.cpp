@@ -6,6 +6,7 @@
 #include <sml/label_faces.h>
 #include <sml/likelihood_source.h>
 #include <sml/mrf/mesh_potts_graph.h>
+#include <sml/internal/process_group.h>
 #include <sml/internal/tiled_labeling.h>
 #include <sml/internal/tile_jobs.h>
 #include <sml/priors/prior_common.h>
@@ -31,6 +32,23 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 void stage_done(const Labeling_options& options, const char* stage)
 {
   if (options.stage_done) options.stage_done(stage);
+}
+
+/// The options the priors get: when several processes label the scene (MPI),
+/// each counts the local histograms of its range of faces (faces_begin) and
+/// the counts are summed over the processes (doc/scale_out.md); integer
+/// sums, so the same histograms as one process's, byte for byte.
+Labeling_options prior_options_of_processes(const Labeling_options& options, std::size_t faces)
+{
+  Labeling_options o = options;
+  internal::Process_group& group = internal::current_process_group();
+  if (group.size() <= 1 || o.local.counting.sum_over_processes) return o;
+  o.local.counting.faces_begin = internal::faces_begin(group.rank(), faces, group.size());
+  o.local.counting.faces_end = internal::faces_begin(group.rank() + 1, faces, group.size());
+  o.local.counting.sum_over_processes = [&group](std::vector<std::uint64_t>& counts) {
+    group.sum_over_processes(counts);
+  };
+  return o;
 }
 
 /// Stage 2: normals, centroids, areas and the face adjacency.
@@ -191,10 +209,11 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
   // The orientation prior, from `statistics` (the coarse labeling, or the
   // previous round's labels).
   if (prior_entry.costs && !tiles) report.frame = scene_frame(g.normals, g.centroids, g.areas, report.up.up);  // one frame for every prior
+  const Labeling_options prior_options = prior_options_of_processes(options, F);
   const auto prior_table = [&](const std::vector<int>& statistics) {
     std::vector<float> table;
     if (!prior_entry.costs) return table;
-    const Prior_input input{g, statistics, data_costs, classes, ground_truth, options, &report.frame};
+    const Prior_input input{g, statistics, data_costs, classes, ground_truth, prior_options, &report.frame};
     table = prior_entry.costs(input, report);
     if (!table.empty() && table.size() != F * std::size_t(C))
       throw std::invalid_argument("prior '" + prior_entry.name + "' returned " + std::to_string(table.size()) +

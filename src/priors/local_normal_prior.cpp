@@ -420,11 +420,14 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
   // cells): private copies would multiply the memory, while collisions are
   // rare, so relaxed atomic increments on one shared array.
   const std::size_t num_counters = h.num_cells() * L * B;
+  h.counts.reserve(num_counters + 1);  // + 1: room for the face count summed with them (below)
   const std::vector<std::uint64_t> q = fixed_point_weights(face_weights);
+  // This process's faces (all of them unless options.counting says otherwise).
+  const std::size_t first = std::min(options.counting.faces_begin, F);
+  const std::size_t last = std::max(first, std::min(options.counting.faces_end, F));
   const auto for_each_counted_face = [&](auto&& add) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, F, 1 << 13), [&](const tbb::blocked_range<std::size_t>& r) {
-      add(r);
-    });
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(first, last, 1 << 13),
+                      [&](const tbb::blocked_range<std::size_t>& r) { add(r); });
   };
   const std::size_t threads = std::size_t(std::max(1, tbb::this_task_arena::max_concurrency()));
   if (num_counters * threads <= std::max<std::size_t>(2 * F, 1u << 16)) {
@@ -464,17 +467,26 @@ Local_normal_histograms build_local_normal_histograms(const std::vector<Eigen::V
                       });
   }
 
-  if (stats) {
-    const std::size_t counted = tbb::parallel_reduce(
-      tbb::blocked_range<std::size_t>(0, F, 1 << 14), std::size_t(0),
+  std::size_t counted = 0;
+  if (stats || options.counting.sum_over_processes)
+    counted = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(first, last, 1 << 14), std::size_t(0),
       [&](const tbb::blocked_range<std::size_t>& r, std::size_t n) {
         for (std::size_t f = r.begin(); f != r.end(); ++f)
           n += labels[f] >= 0 && h.face_bins[f] != Local_normal_histograms::no_normal ? 1 : 0;
         return n;
       },
       [](std::size_t a, std::size_t b) { return a + b; });
-    fill_stats(h, counted, t0, stats);
+  if (options.counting.sum_over_processes) {
+    // One collective for the counts and the number of faces counted.
+    h.counts.push_back(counted);
+    options.counting.sum_over_processes(h.counts);
+    if (h.counts.size() != num_counters + 1)
+      throw std::logic_error("local_normal_prior: the sum over processes changed the number of counts");
+    counted = std::size_t(h.counts.back());
+    h.counts.pop_back();
   }
+  if (stats) fill_stats(h, counted, t0, stats);
   return h;
 }
 

@@ -141,6 +141,13 @@ TEST_F(Mpi_label, TiledOutputsAreTheSingleProcessOnesForOneTwoAndFourProcesses)
   expect_same_for_every_process_count("--tile-size 1 --halo 0 --prior none", "tiled_halo0");
 }
 
+TEST_F(Mpi_label, RobustPriorOutputsAreTheSingleProcessOnes)
+{
+  // The local histograms counted by range of faces and summed over the
+  // processes, at every scale of the robust prior: the same prior, the same files.
+  expect_same_for_every_process_count("--tile-size 0 --prior robust", "robust");
+}
+
 TEST_F(Mpi_label, TiledReportHasSeveralTiles)
 {
   // Guards the test above: the tiled runs really have tiles to spread.

@@ -25,6 +25,9 @@ TEST(Process_group, SerialGroupIsOneProcess)
   g.broadcast(m, 0);
   EXPECT_EQ(m, (Message{1, 2, 3}));
   EXPECT_EQ(g.all_gather(m), std::vector<Message>{m});
+  std::vector<std::uint64_t> counts{7, 0, ~std::uint64_t(0)};
+  g.sum_over_processes(counts);  // the sum over one process: the values
+  EXPECT_EQ(counts, (std::vector<std::uint64_t>{7, 0, ~std::uint64_t(0)}));
   EXPECT_THROW(g.send(1, Message_tag::view_contribution, m), std::logic_error);
   EXPECT_THROW(g.receive(1, Message_tag::view_contribution), std::logic_error);
   EXPECT_THROW(g.broadcast(m, 1), std::logic_error);
@@ -46,6 +49,10 @@ TEST(Process_group, CurrentGroupIsSerialUnlessSet)
     Message receive(int, Message_tag) override { return {}; }
     void broadcast(Message&, int) override {}
     std::vector<Message> all_gather(const Message& m) override { return {m, m, m}; }
+    void sum_over_processes(std::vector<std::uint64_t>& values) override
+    {
+      for (std::uint64_t& v : values) v *= 3;
+    }
     void barrier() override {}
   };
   set_current_process_group(std::make_shared<Fake>());

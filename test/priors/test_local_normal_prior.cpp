@@ -5,6 +5,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <map>
@@ -315,6 +316,64 @@ TEST(LocalNormalPrior, SameBytesWhateverTheThreadCount)
       ASSERT_EQ(c.size(), reference.size());
       EXPECT_EQ(0, std::memcmp(c.data(), reference.data(), c.size() * sizeof(float))) << "cell size " << d;
     }
+  }
+}
+
+// Several processes (doc/scale_out.md): each counts a range of the faces,
+// the counts are summed over the processes; the same histograms as one
+// process's, counted faces included. The "processes" are run one after the
+// other: each first counts its part alone (a sum that leaves its counts),
+// then the sum is the element-wise sum of the parts.
+TEST(LocalNormalPrior, FaceRangesSummedOverProcessesGiveTheSameHistograms)
+{
+  const Faces faces = random_faces(100000, 4, 11);
+  std::vector<double> areas(faces.normals.size());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(0.01, 2.0);
+  for (double& a : areas) a = uni(rng);
+  const std::size_t F = faces.normals.size();
+  for (double d : {0.0, 1.0}) {  // private counts, atomic counts
+    Local_prior_options o;
+    o.cell_size = d;
+    sml::Local_prior_stats alone_stats;
+    const auto alone =
+      sml::build_local_normal_histograms(faces.normals, faces.centroids, faces.labels, 4, o, areas, &alone_stats);
+    // Ranges of three processes, one of them empty, and a last one past F.
+    const std::vector<std::size_t> bounds{0, 12345, 12345, 70001, F + 5};
+    std::vector<std::vector<std::uint64_t>> parts;
+    for (std::size_t p = 0; p + 1 < bounds.size(); ++p) {
+      Local_prior_options part = o;
+      part.counting.faces_begin = bounds[p];
+      part.counting.faces_end = bounds[p + 1];
+      part.counting.sum_over_processes = [&](std::vector<std::uint64_t>& values) { parts.push_back(values); };
+      sml::build_local_normal_histograms(faces.normals, faces.centroids, faces.labels, 4, part, areas);
+    }
+    ASSERT_EQ(parts.size(), 4u);
+    EXPECT_EQ(parts[1].back(), 0u);  // the empty range counted nothing
+    for (std::size_t p = 0; p < parts.size(); ++p) {
+      Local_prior_options part = o;
+      part.counting.faces_begin = bounds[p];
+      part.counting.faces_end = bounds[p + 1];
+      part.counting.sum_over_processes = [&](std::vector<std::uint64_t>& values) {
+        ASSERT_EQ(values, parts[p]);
+        for (std::size_t i = 0; i < values.size(); ++i) {
+          values[i] = 0;
+          for (const auto& q : parts) values[i] += q[i];
+        }
+      };
+      sml::Local_prior_stats stats;
+      const auto summed =
+        sml::build_local_normal_histograms(faces.normals, faces.centroids, faces.labels, 4, part, areas, &stats);
+      EXPECT_EQ(summed.counts, alone.counts) << "cell size " << d << ", process " << p;
+      EXPECT_EQ(summed.cell_keys, alone.cell_keys);
+      EXPECT_EQ(stats.counted_faces, alone_stats.counted_faces);
+      EXPECT_NE(parts[p], parts[0 == p ? 2 : 0]);  // the parts differ: the sum did the work
+    }
+    // A sum that changes the number of values is refused.
+    Local_prior_options broken = o;
+    broken.counting.sum_over_processes = [](std::vector<std::uint64_t>& values) { values.pop_back(); };
+    EXPECT_THROW(sml::build_local_normal_histograms(faces.normals, faces.centroids, faces.labels, 4, broken, areas),
+                 std::logic_error);
   }
 }
 

@@ -58,6 +58,11 @@ public:
   virtual void broadcast(Message& message, int root) = 0;
   /// Collective: every process's `message`, indexed by rank, in every process.
   virtual std::vector<Message> all_gather(const Message& message) = 0;
+  /// Collective: every process passes a vector of the same size and gets
+  /// back, in it, the element-wise sums over the processes. Integer sums are
+  /// exact, so the result does not depend on how the processes are combined
+  /// (unsigned: they wrap modulo 2^64, as in one process).
+  virtual void sum_over_processes(std::vector<std::uint64_t>& values) = 0;
   /// Collective: returns when every process has called it.
   virtual void barrier() = 0;
 };
@@ -74,6 +79,7 @@ public:
   Message receive(int from, Message_tag tag) override;
   void broadcast(Message& message, int root) override;
   std::vector<Message> all_gather(const Message& message) override;
+  void sum_over_processes(std::vector<std::uint64_t>&) override {}
   void barrier() override {}
 };
 

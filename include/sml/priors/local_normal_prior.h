@@ -26,6 +26,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -47,6 +49,22 @@ enum class Histogram_normalization {
   /// also carries the local class frequency (a minority class of the cell
   /// pays log(n_k / n_kl) more than with per_class).
   per_cell
+};
+
+/// Which faces one process counts into the histograms, and how the processes'
+/// counts are added, when several processes label one scene (the pipeline
+/// sets it from its process group, doc/scale_out.md). Counts are integers, so
+/// the summed histograms are the same bytes as one process's, however the
+/// faces are split. The defaults count every face, alone.
+struct Histogram_counting
+{
+  /// This process counts the faces [faces_begin, min(faces_end, F)).
+  std::size_t faces_begin = 0;
+  std::size_t faces_end = std::numeric_limits<std::size_t>::max();
+  /// Null: one process. Otherwise called, by every process in the same order,
+  /// with this process's counts followed by its number of counted faces; it
+  /// replaces every element by its sum over the processes.
+  std::function<void(std::vector<std::uint64_t>&)> sum_over_processes;
 };
 
 /// Options of the local prior. The defaults are starting points to be
@@ -102,6 +120,11 @@ struct Local_prior_options
   /// are taken as 0 (a flat ground facet or a vertical wall stays in one bin
   /// instead of scattering on the rounding of the rotation).
   std::optional<Scene_frame> frame;
+  /// The faces this process counts, and how processes add their counts
+  /// (default: every face, one process). Not an option of the method: the
+  /// histograms are the same whatever it says, as long as the processes'
+  /// ranges cover every face once.
+  Histogram_counting counting;
 };
 
 /// What `local_normal_prior` did, for the report.
