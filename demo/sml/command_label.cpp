@@ -251,7 +251,8 @@ Run add_label_command(CLI::App& app)
       const unsigned threads =
         global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
       const double scores_scale = segmentation ? segmentation->options().scale : 1.0;  // --likelihood-scale
-      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale) +
+      const bool tiled = a->tile_size == "auto" || std::stoi(a->tile_size) != 0 || tile_job != nullptr;
+      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale, tiled) +
                                  (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
       if (limit > 0 && need > limit) {
         std::cerr << "sml: error: " << scene.mesh_path.string() << ": this job needs about " << format_bytes(need)

@@ -133,11 +133,20 @@ View_scores scores_of(const View& v, double network_scale)
 
 // What `sml label` allocates (the code, with the sizes the data term really uses):
 //  - once: the mesh, its flat arrays and adjacency, the geometry, the MRF graph and
-//    cost tables, the prior's statistics: about 700 + 16 C bytes per face, as
-//    calibrated with /usr/bin/time -v (maximum resident set size) on synthesized street
-//    scenes, --threads 2: 20k / 100k / 400k faces, 2 views of 320x240 uint8: 63 / 113 /
-//    301 MB, about 640 bytes per face; plus the program itself (64 MiB);
-//    (The rasterizer's face blocks, 4 bytes per face, came later and are within it.)
+//    cost tables, the prior's statistics: 480 + 16 C bytes per face untiled, plus the
+//    program itself (64 MiB). Calibrated with /usr/bin/time -v (maximum resident set
+//    size) on synthesized street scenes (C = 4), 10 views of 1600x1200, --threads 2,
+//    2026-12-17: 250k / 1M / 4M faces peak at 234 / 682 / 2481 MiB, 628 bytes per face
+//    between the sizes, all terms included; this formula gives 686 per face with the
+//    per-view terms below, 1.37-1.45x the peaks with the headroom. (Until then the
+//    figure was 700 + 16 C, from 2026-11 peaks of 640 bytes per face: 1.8x the peaks
+//    of today's code, which refused the 20M-facet untiled run that peaks at 12.1 GB on
+//    a 24 GiB machine.)
+//  - tiled (--tile-size, tile jobs): the regions of the tiles in flight, each up to the
+//    whole scene with a wide halo, are not modelled one by one (the plan is made after
+//    the check), so the earlier, larger 700 + 16 C per face stays: measured at 4M faces
+//    with --tile-size auto, halo 1 / 4: 2553 / 4118 MiB against an estimate of 4460.
+//    (The rasterizer's face blocks, 4 bytes per face, are within both figures.)
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
@@ -152,7 +161,7 @@ View_scores scores_of(const View& v, double network_scale)
 // also covers the file's coordinates that a mesh whose recentring would not give them back
 // keeps, 24 bytes per vertex, about 12 per face: scene_format.md, "Recentring".)
 // test/robustness/memory_estimate_test.cpp compares it with measured peaks.
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale)
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale, bool tiled)
 {
   const std::uint64_t faces = scene.mesh.number_of_faces();
   const std::uint64_t vertices = scene.mesh.number_of_vertices();
@@ -167,7 +176,7 @@ std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, do
   }
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
   const std::uint64_t base = 64ull << 20;
-  const std::uint64_t per_face = 700 + 16 * classes;
+  const std::uint64_t per_face = (tiled ? 700 : 480) + 16 * classes;
   const std::uint64_t peak = base + per_face * faces + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;
 }

@@ -24,8 +24,11 @@ std::uint64_t parse_memory_size(const std::string& text);
 /// the formula). Each view counts at the size of its scores (read from the
 /// .npy header or the PNG's IHDR), at which the data term renders it; a view
 /// without a likelihood file (scores made by a network) at its camera's size
-/// times `network_scale` (--likelihood-scale).
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0);
+/// times `network_scale` (--likelihood-scale). `tiled`: the solves run by
+/// tiles with a halo (--tile-size other than 0, or a tile job), whose regions
+/// in flight cost more (counted by a larger figure per face).
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0,
+                                        bool tiled = false);
 
 std::string format_bytes(std::uint64_t bytes);
 

@@ -135,6 +135,7 @@ TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
     {5000, 1280, 960, 10.0, "float32"},    // a 12800x9600 camera
     {5000, 400, 300, 40.0, "float16"},     // a 16000x12000 camera
     {40000, 320, 240, 100.0, "uint8"},     // a 32000x24000 camera, a larger mesh
+    {250000, 640, 480, 1.0, "uint8"},      // the bytes per face weigh more than the program
   };
   int k = 0;
   for (const Point& p : points) {
