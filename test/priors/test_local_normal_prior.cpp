@@ -73,6 +73,16 @@ Faces random_faces(std::size_t n, int num_classes, unsigned seed)
   return faces;
 }
 
+// n weights in [0.01, 2), like face areas.
+std::vector<double> random_weights(std::size_t n, unsigned seed)
+{
+  std::vector<double> weights(n);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> uni(0.01, 2.0);
+  for (double& w : weights) w = uni(rng);
+  return weights;
+}
+
 TEST(SphericalAngles, RangesAndBranchCut)
 {
   EXPECT_DOUBLE_EQ(sml::azimuth(Vector3d(1, 0, 0)), 0.0);
@@ -292,10 +302,7 @@ TEST(LocalNormalPrior, HistogramsMatchASequentialRecount)
 TEST(LocalNormalPrior, SameBytesWhateverTheThreadCount)
 {
   const Faces faces = random_faces(200000, 4, 3);
-  std::vector<double> areas(faces.normals.size());
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> uni(0.01, 2.0);
-  for (double& a : areas) a = uni(rng);
+  const std::vector<double> areas = random_weights(faces.normals.size(), 5);
   for (double d : {0.0, 1.0}) { // default fraction (private counts), and 1 m cells (atomic counts)
     Local_prior_options o;
     o.cell_size = d;
@@ -327,10 +334,7 @@ TEST(LocalNormalPrior, SameBytesWhateverTheThreadCount)
 TEST(LocalNormalPrior, FaceRangesSummedOverProcessesGiveTheSameHistograms)
 {
   const Faces faces = random_faces(100000, 4, 11);
-  std::vector<double> areas(faces.normals.size());
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> uni(0.01, 2.0);
-  for (double& a : areas) a = uni(rng);
+  const std::vector<double> areas = random_weights(faces.normals.size(), 7);
   const std::size_t F = faces.normals.size();
   for (double d : {0.0, 1.0}) {  // private counts, atomic counts
     Local_prior_options o;
