@@ -138,14 +138,14 @@ View_scores scores_of(const View& v, double network_scale)
 //    size) on synthesized street scenes (C = 4), 10 views of 1600x1200, --threads 2,
 //    2026-12-17: 250k / 1M / 4M faces peak at 234 / 682 / 2481 MiB, 628 bytes per face
 //    between the sizes, all terms included; this formula gives 686 per face with the
-//    per-view terms below, 1.37-1.45x the peaks with the headroom. (Until then the
+//    per-view terms below, 1.37-1.47x the peaks with the headroom. (Until then the
 //    figure was 700 + 16 C, from 2026-11 peaks of 640 bytes per face: 1.8x the peaks
 //    of today's code, which refused the 20M-facet untiled run that peaks at 12.1 GB on
 //    a 24 GiB machine.)
 //  - tiled (--tile-size, tile jobs): the regions of the tiles in flight, each up to the
 //    whole scene with a wide halo, are not modelled one by one (the plan is made after
 //    the check), so the earlier, larger 700 + 16 C per face stays: measured at 4M faces
-//    with --tile-size auto, halo 1 / 4: 2553 / 4118 MiB against an estimate of 4460.
+//    with --tile-size auto, halo 1 / 4: 2553 / 4092-4118 MiB against an estimate of 4460.
 //    (The rasterizer's face blocks, 4 bytes per face, are within both figures.)
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
