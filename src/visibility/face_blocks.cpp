@@ -52,9 +52,10 @@ Face_blocks make_face_blocks(const Triangle_arrays& tris)
   // The cell of each face's centroid in a grid of 2^b cells per axis over
   // the centroids' box (b up to 7: 2^21 cells), as a Morton code; b gives
   // about 64 faces per cell were the faces to fill the grid (a surface fills
-  // a small part of it, so its cells hold more); then the faces by cell, each cell's in ascending order
-  // (a counting sort: stable, linear, the same whatever the threads). Blocks
-  // then lie in one cell or in cells next to each other in Morton order.
+  // a small part of it, so its cells hold more); then the faces by cell,
+  // each cell's in ascending order (a counting sort: stable, linear, the same
+  // whatever the threads). Blocks then lie in one cell or in cells next to
+  // each other in Morton order.
   int b = 1;
   while (b < 7 && (std::size_t(1) << (3 * b)) * Face_blocks::block_size / 4 < F) ++b;
   const double cells = double(1 << b);
@@ -184,8 +185,10 @@ double smallest_positive_depth(const Face_blocks& blocks, const Triangle_arrays&
   double best = nearest < B ? scan(nearest, none) : none;
   best = std::min(best, reduce([&](std::size_t k, double) { return low[k] <= 0.0 && high[k] > 0.0; }, none));
   const double first = best;
-  return std::min(best, reduce([&](std::size_t k, double z) { return low[k] > 0.0 && k != nearest && low[k] < std::min(z, first); },
-                               best));
+  const auto may_be_nearer = [&](std::size_t k, double z) {
+    return low[k] > 0.0 && k != nearest && low[k] < std::min(z, first);
+  };
+  return std::min(best, reduce(may_be_nearer, best));
 }
 
 } // namespace internal
