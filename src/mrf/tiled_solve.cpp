@@ -301,6 +301,71 @@ std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int
   return region;
 }
 
+std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
+{
+  if (halo < 0) throw std::invalid_argument("tile_region_sizes: halo must be >= 0, got " + std::to_string(halo));
+  const std::size_t T = plan.num_tiles();
+  std::vector<std::size_t> sizes(T, 0);
+  if (halo == 0) {
+    for (std::size_t t = 0; t < T; ++t) sizes[t] = plan.tile_core_size(t);
+    return sizes;
+  }
+  // The nodes per non-empty cell (a few thousand cells for millions of nodes).
+  std::map<Cell_coordinates, std::size_t, Zyx_less> per_cell;
+  {
+    Cell_coordinates last{0, 0, 0};
+    std::size_t run = 0;
+    for (const Cell_coordinates& c : plan.node_cells) {
+      if (run > 0 && c != last) {
+        per_cell[last] += run;
+        run = 0;
+      }
+      last = c;
+      ++run;
+    }
+    if (run > 0) per_cell[last] += run;
+  }
+  // A cell c is in the region of block b along an axis when
+  // b N - halo <= c < (b + 1) N + halo, that is floor((c - halo) / N) <= b <= floor((c + halo) / N).
+  const std::int64_t N = plan.tile_size, H = halo;
+  const auto floor_div64 = [](std::int64_t a, std::int64_t b) { return a / b - ((a % b != 0 && a < 0) ? 1 : 0); };
+  std::array<std::int64_t, 3> t_lo{}, t_hi{};  // the tiles' extent, to clamp a halo larger than the scene
+  for (int a = 0; a < 3; ++a) {
+    t_lo[a] = std::numeric_limits<std::int64_t>::max();
+    t_hi[a] = std::numeric_limits<std::int64_t>::min();
+    for (const Cell_coordinates& b : plan.tiles) {
+      t_lo[a] = std::min<std::int64_t>(t_lo[a], b[a]);
+      t_hi[a] = std::max<std::int64_t>(t_hi[a], b[a]);
+    }
+  }
+  for (const auto& [c, count] : per_cell) {
+    std::array<std::int64_t, 3> lo{}, hi{};
+    std::int64_t volume = 1;
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(t_lo[a], floor_div64(std::int64_t(c[a]) - H, N));
+      hi[a] = std::min(t_hi[a], floor_div64(std::int64_t(c[a]) + H, N));
+      volume *= std::max<std::int64_t>(0, hi[a] - lo[a] + 1);
+    }
+    if (volume == 0) continue;
+    if (std::uint64_t(volume) > T) {  // a wide halo: test every tile rather than every block of the box
+      for (std::size_t t = 0; t < T; ++t) {
+        bool in = true;
+        for (int a = 0; a < 3; ++a) in = in && plan.tiles[t][a] >= lo[a] && plan.tiles[t][a] <= hi[a];
+        if (in) sizes[t] += count;
+      }
+      continue;
+    }
+    for (std::int64_t z = lo[2]; z <= hi[2]; ++z)
+      for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
+        for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {  // within the tiles' extent: int32
+          const Cell_coordinates key{std::int32_t(x), std::int32_t(y), std::int32_t(z)};
+          const auto it = std::lower_bound(plan.tiles.begin(), plan.tiles.end(), key, Zyx_less());
+          if (it != plan.tiles.end() && *it == key) sizes[std::size_t(it - plan.tiles.begin())] += count;
+        }
+  }
+  return sizes;
+}
+
 Potts_problem restrict_potts_problem(const Potts_problem& problem, const Potts_incidence& incidence,
                                      const std::vector<std::uint32_t>& region, const std::vector<int>& labels)
 {

@@ -163,6 +163,27 @@ TEST(TiledSolve, RegionSubproblemIsExact)
   }
 }
 
+TEST(TiledSolve, RegionSizesAreThoseOfTheRegions)
+{
+  // Cells with negative coordinates, gaps and several nodes per cell, scattered
+  // in node order; halos narrower than a tile, wider, and wider than the scene.
+  std::mt19937 rng(11);
+  std::vector<Cell_coordinates> cells(3000);
+  for (Cell_coordinates& c : cells)
+    c = {std::int32_t(rng() % 13) - 6, std::int32_t(rng() % 9) - 2, std::int32_t(rng() % 3) * 4 - 5};
+  for (const int tile_size : {1, 2, 3, 5}) {
+    const Tile_plan plan = make_tile_plan(cells, tile_size);
+    for (const int halo : {0, 1, 2, 4, 7, 100}) {
+      const std::vector<std::size_t> sizes = tile_region_sizes(plan, halo);
+      ASSERT_EQ(sizes.size(), plan.num_tiles());
+      for (std::size_t t = 0; t < plan.num_tiles(); ++t)
+        EXPECT_EQ(sizes[t], tile_region(plan, t, halo).size()) << "tile size " << tile_size << ", halo " << halo
+                                                               << ", tile " << t;
+    }
+  }
+  EXPECT_THROW(tile_region_sizes(make_tile_plan(cells, 1), -1), std::invalid_argument);
+}
+
 TEST(TiledSolve, TilesRegionsAndStripsAreWellFormed)
 {
   const Grid_problem g = grid_problem(50, 40, 3, 2);

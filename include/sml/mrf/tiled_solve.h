@@ -111,6 +111,13 @@ Potts_incidence make_potts_incidence(const Potts_problem& problem);
 /// in the tile's block grown by `halo` cells on every side.
 std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int halo);
 
+/// The number of nodes of every tile's region (`tile_region(plan, t, halo).size()`
+/// for every tile `t`, in tile order), from the nodes per cell, without listing
+/// any region: what the solve of each tile will hold, known before it runs (the
+/// program's memory bound).
+/// \throws std::invalid_argument when `halo < 0`
+std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo);
+
 /// The subproblem of the nodes `region` (increasing, without repetition) with
 /// every other node fixed at `labels`: node `i` is `region[i]`, the edges with
 /// both ends in the region are kept in their order, and an edge (v, u) with u
