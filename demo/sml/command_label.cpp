@@ -246,22 +246,32 @@ Run add_label_command(CLI::App& app)
     if (!a->fixed_labels.empty())
       log(a->fixed_labels.string() + ": " + std::to_string(fixed_faces) + " faces fixed");
     const double load_seconds = clock.lap();
+    std::function<void(const Tile_plan_sizes&)> memory_check;  // --max-memory once the tiles are known
     {
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
       const unsigned threads =
         global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
       const double scores_scale = segmentation ? segmentation->options().scale : 1.0;  // --likelihood-scale
-      const bool tiled = a->tile_size == "auto" || std::stoi(a->tile_size) != 0 || tile_job != nullptr;
-      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale, tiled) +
+      // Untiled here; a tiled run is checked again once its tiles are known
+      // (tiles_planned below), since its regions in flight may hold more faces.
+      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale) +
                                  (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
       if (limit > 0 && need > limit) {
-        std::cerr << "sml: error: " << scene.mesh_path.string() << ": this job needs about " << format_bytes(need)
-                  << " (" << scene.mesh.number_of_faces() << " faces, " << scene.views.size() << " views, "
-                  << threads << " in flight), more than --max-memory " << format_bytes(limit)
-                  << "; use fewer --threads, a smaller mesh or smaller likelihood images, or raise --max-memory"
-                  << std::endl;
+        std::cerr << "sml: error: " << memory_refusal(scene, need, limit, threads) << std::endl;
         return int(exit_out_of_memory);
       }
+      memory_check = [&scene, &segmentation, limit, threads, scores_scale](const Tile_plan_sizes& tiles) {
+        const std::uint64_t tiled_need = estimate_label_peak_bytes(scene, threads, scores_scale, &tiles) +
+                                         (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
+        if (limit > 0 && tiled_need > limit) {
+          std::size_t largest = 0;
+          for (const std::size_t r : tiles.region_sizes) largest = std::max(largest, r);
+          throw Memory_bound_error(memory_refusal(scene, tiled_need, limit, threads,
+                                                  std::to_string(tiles.region_sizes.size()) + " tiles, halo " +
+                                                    std::to_string(tiles.halo) + ", largest region " +
+                                                    std::to_string(largest) + " faces"));
+        }
+      };
     }
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");
@@ -302,6 +312,7 @@ Run add_label_command(CLI::App& app)
       throw Input_error(a->scene / "gt_faces.txt", "--histograms-from gt needs this file");
 
     o.tile_job = tile_job;
+    o.tiles_planned = memory_check;
     const Scene_labeling result = label_scene(scene, o, fixed_labels);
     if (!whole_outputs) return int(exit_ok);  // the plan or a tile's result is written; sml tiles says what
     const Labeling_report& r = result.report;

@@ -5,6 +5,7 @@
 #include "json_config.h"
 #include "huge_pages.h"
 #include "keep_freed_memory.h"
+#include "memory_estimate.h"
 #include "signal_handling.h"
 #include "number_checks.h"
 
@@ -153,6 +154,9 @@ int run_sml(int argc, char** argv)
   } catch (const sml::Output_error& e) {
     std::cerr << "sml: error: " << e.what() << std::endl;
     return sml::exit_output_error;
+  } catch (const sml::cli::Memory_bound_error& e) {
+    std::cerr << "sml: error: " << e.what() << std::endl;
+    return sml::exit_out_of_memory;
   } catch (const std::bad_alloc&) {
     std::cerr << "sml: error: out of memory" << std::endl;
     return sml::exit_out_of_memory;

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 namespace sml::cli {
@@ -142,11 +143,16 @@ View_scores scores_of(const View& v, double network_scale)
 //    figure was 700 + 16 C, from 2026-11 peaks of 640 bytes per face: 1.8x the peaks
 //    of today's code, which refused the 20M-facet untiled run that peaks at 12.1 GB on
 //    a 24 GiB machine.)
-//  - tiled (--tile-size, tile jobs): the regions of the tiles in flight, each up to the
-//    whole scene with a wide halo, are not modelled one by one (the plan is made after
-//    the check), so the earlier, larger 700 + 16 C per face stays: measured at 4M faces
-//    with --tile-size auto, halo 1 / 4: 2553 / 4092-4118 MiB against an estimate of 4460.
-//    (The rasterizer's face blocks, 4 bytes per face, are within both figures.)
+//  - of these, 350 bytes per face are the solve's: the Potts problem and the solver's
+//    graph of the faces being solved. Untiled, that is every face once. Tiled, each
+//    region in flight (core plus halo, one per thread, the largest first) has its own,
+//    so the solved faces are the sum S of the `threads` largest regions, and the
+//    estimate counts max(F, S) of them. Calibrated on the same 4M-face scene, --threads
+//    2, --tile-size auto (33 tiles of one cell), 2026-12-18: halo 4 makes regions of the
+//    whole scene (S = 8M), peak 4092-4152 MiB, 1670 MiB (438 bytes per extra face) above
+//    the untiled 2481; halo 1 (largest region 1.85M, S < F) peaks at 2461-2553, the
+//    untiled peak within 3%. (Until then tiled runs used 700 + 16 C per face whatever
+//    the plan, which refused the 20M-facet tiled run that fits.)
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
@@ -161,7 +167,8 @@ View_scores scores_of(const View& v, double network_scale)
 // also covers the file's coordinates that a mesh whose recentring would not give them back
 // keeps, 24 bytes per vertex, about 12 per face: scene_format.md, "Recentring".)
 // test/robustness/memory_estimate_test.cpp compares it with measured peaks.
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale, bool tiled)
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale,
+                                        const Tile_plan_sizes* tiles)
 {
   const std::uint64_t faces = scene.mesh.number_of_faces();
   const std::uint64_t vertices = scene.mesh.number_of_vertices();
@@ -175,10 +182,31 @@ std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, do
     largest_overlay = std::max(largest_overlay, s.bytes + 20 * pixels);
   }
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
+  std::uint64_t solved = faces;
+  if (tiles) {
+    std::vector<std::size_t> regions = tiles->region_sizes;
+    const std::size_t k = std::min<std::size_t>(std::max(1u, threads), regions.size());
+    std::partial_sort(regions.begin(), regions.begin() + std::ptrdiff_t(k), regions.end(), std::greater<>());
+    std::uint64_t in_regions = 0;
+    for (std::size_t i = 0; i < k; ++i) in_regions += regions[i];
+    solved = std::max(solved, in_regions);
+  }
   const std::uint64_t base = 64ull << 20;
-  const std::uint64_t per_face = (tiled ? 700 : 480) + 16 * classes;
-  const std::uint64_t peak = base + per_face * faces + std::max(in_flight * largest_view, largest_overlay);
+  const std::uint64_t per_solved_face = 350, per_face = 480 + 16 * classes - per_solved_face;
+  const std::uint64_t peak =
+    base + per_face * faces + per_solved_face * solved + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;
+}
+
+std::string memory_refusal(const Scene& scene, std::uint64_t need, std::uint64_t limit, unsigned threads,
+                           const std::string& what)
+{
+  std::ostringstream s;
+  s << scene.mesh_path.string() << ": this job needs about " << format_bytes(need) << " ("
+    << scene.mesh.number_of_faces() << " faces, " << scene.views.size() << " views, " << threads << " in flight"
+    << (what.empty() ? "" : ", " + what) << "), more than --max-memory " << format_bytes(limit)
+    << "; use fewer --threads, a smaller mesh or smaller likelihood images, or raise --max-memory";
+  return s.str();
 }
 
 std::string format_bytes(std::uint64_t bytes)

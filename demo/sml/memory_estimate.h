@@ -6,9 +6,11 @@
 // the likelihood images, checked before the data term so that a job that
 // would not fit fails early with exit code 5 instead of being killed.
 
+#include <sml/labeling_options.h>
 #include <sml/scene.h>
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 namespace sml::cli {
@@ -24,11 +26,24 @@ std::uint64_t parse_memory_size(const std::string& text);
 /// the formula). Each view counts at the size of its scores (read from the
 /// .npy header or the PNG's IHDR), at which the data term renders it; a view
 /// without a likelihood file (scores made by a network) at its camera's size
-/// times `network_scale` (--likelihood-scale). `tiled`: the solves run by
-/// tiles with a halo (--tile-size other than 0, or a tile job), whose regions
-/// in flight cost more (counted by a larger figure per face).
+/// times `network_scale` (--likelihood-scale). `tiles`: the solves run by
+/// these tiles (Labeling_options::tiles_planned), whose regions in flight (the
+/// `threads` largest) are counted where they hold more faces than the mesh;
+/// null: untiled, which is also the least a tiled run needs.
 std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0,
-                                        bool tiled = false);
+                                        const Tile_plan_sizes* tiles = nullptr);
+
+/// A job that the estimate puts above the bound (exit code 5).
+class Memory_bound_error : public std::runtime_error
+{
+public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The refusal's message: "<mesh>: this job needs about N MiB (F faces, V
+/// views, T in flight[, what]), more than --max-memory L; use ...".
+std::string memory_refusal(const Scene& scene, std::uint64_t need, std::uint64_t limit, unsigned threads,
+                           const std::string& what = {});
 
 std::string format_bytes(std::uint64_t bytes);
 

@@ -103,6 +103,18 @@ namespace internal {
 struct Tile_job;
 }
 
+/// The tiles of a tiled solve as they are known before the work
+/// (Labeling_options::tiles_planned): what each tile's solve will hold.
+struct Tile_plan_sizes
+{
+  int tile_size = 0;      ///< lattice cells per tile side (>= 1)
+  int halo = 0;           ///< cells of halo around each core
+  std::size_t faces = 0;  ///< faces of the whole mesh
+  /// Faces of every tile's core, and of its region (core plus halo: the
+  /// faces its solve holds), in tile order.
+  std::vector<std::size_t> core_sizes, region_sizes;
+};
+
 struct Labeling_options
 {
   Labeling_method method = Labeling_method::mrf;
@@ -166,11 +178,20 @@ struct Labeling_options
   /// counted and neither is kept).
   bool face_visibility = false;
   /// Called at the end of each stage with its name ("visibility+data", "graph",
-  /// "coarse solve", "prior", "fine solve"), in that order, by every entry
-  /// point; stages an entry point skips (data costs given, argmax) are not
-  /// called. Lets a caller measure what the report's wall seconds do not hold
-  /// (CPU time, memory). May be empty.
+  /// "coarse solve", "prior", "fine solve"), in that order (a tiled run:
+  /// "graph" first, see tiles_planned), by every entry point; stages an entry
+  /// point skips (data costs given, argmax) are not called. Lets a caller
+  /// measure what the report's wall seconds do not hold (CPU time, memory).
+  /// May be empty.
   std::function<void(const char* stage)> stage_done;
+  /// Called once by a run whose solves are tiled (`tiling.tile_size` other
+  /// than 0, unless `automatic` leaves a small scene untiled) as soon as its
+  /// tiles are known: before the data term (the tiles need the geometry, so
+  /// in a tiled run the "graph" stage comes first), or, for the tile jobs'
+  /// merge, before the merge. It may throw to stop the run before the work:
+  /// the program refuses there a plan whose regions in flight would exceed
+  /// --max-memory (doc/bad_input.md, "Memory"). May be empty.
+  std::function<void(const Tile_plan_sizes&)> tiles_planned;
   /// The file-based tiled mode's step (`sml tiles`, internal/tile_jobs.h), or
   /// null: the whole labeling. Not part of the stable API.
   std::shared_ptr<internal::Tile_job> tile_job;

@@ -153,11 +153,27 @@ void check_kept(const std::vector<int>& labels, const Fixed_faces& fixed, const 
                              "; a solver must not raise the energy of a hard unary");
 }
 
+/// Tells Labeling_options::tiles_planned what the tiles' solves will hold.
+void announce_tiles(const Tile_plan& plan, const Labeling_options& options)
+{
+  if (!options.tiles_planned) return;
+  Tile_plan_sizes sizes;
+  sizes.tile_size = plan.tile_size;
+  sizes.halo = options.tiling.halo;
+  sizes.faces = plan.node_tile.size();
+  sizes.core_sizes.resize(plan.num_tiles());
+  for (std::size_t t = 0; t < plan.num_tiles(); ++t) sizes.core_sizes[t] = plan.tile_core_size(t);
+  sizes.region_sizes = tile_region_sizes(plan, options.tiling.halo);
+  options.tiles_planned(sizes);
+}
+
 /// Stages 3 to 5: the coarse solve (when the prior needs it), the prior's cost
-/// table, the fine solve; then the terms of the final energy.
+/// table, the fine solve; then the terms of the final energy. `tiles`: the
+/// solves' tiles (labeling_tile_plan), none: untiled.
 std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& data_costs, const Labeling_input& in,
                             const Fixed_faces& fixed, const std::vector<int>& ground_truth,
-                            const Labeling_options& options, Labeling_report& report)
+                            const std::optional<Tile_plan>& tiles, const Labeling_options& options,
+                            Labeling_report& report)
 {
   const std::vector<Class_info>& classes = *in.classes;
   const int C = static_cast<int>(classes.size());
@@ -180,9 +196,6 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
 
   // The discontinuity factor of every edge, shared by the coarse and fine problems.
   const std::vector<double> disc = potts_edge_weights(g.adjacency, g.normals, 1.0, 0.0);
-  // The tiles of both solves (doc/scale_out.md); none: untiled.
-  const std::optional<Tile_plan> tiles = labeling_tile_plan(g, options, report);
-
   // Coarse labeling: E_data + coarse_smoothness * E_smooth (the paper's E_simpl).
   auto t0 = Clock::now();
   std::vector<int> coarse;
@@ -348,6 +361,26 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   std::optional<Face_geometry> own_geometry;
   if (options.tile_job && (in.data_costs || !in.triangles || in.geometry))
     throw std::invalid_argument("labeling: the tile jobs need the triangles and the views, not data costs or geometry");
+  // The tiles of both solves (doc/scale_out.md; none: untiled), known before
+  // the data term when the solves are tiled, so that tiles_planned can refuse
+  // a plan before the work.
+  std::optional<Tile_plan> tiles;
+  bool tiles_known = false;
+  const auto plan_tiles = [&](const Face_geometry& g) {
+    tiles = labeling_tile_plan(g, options, report);
+    tiles_known = true;
+    if (tiles) announce_tiles(*tiles, options);
+  };
+  const bool argmax = options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve;
+  if (!argmax && options.tiling.tile_size != 0 && !options.tile_job && in.last_stage != Last_stage::data_term) {
+    if (!in.geometry) {
+      const auto t0 = Clock::now();
+      own_geometry = geometry_stage(in);
+      report.graph_seconds = seconds_since(t0);
+      stage_done(options, "graph");
+    }
+    plan_tiles(in.geometry ? *in.geometry : *own_geometry);
+  }
   if (!in.data_costs) {
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
     const auto t0 = Clock::now();
@@ -367,6 +400,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
         run_tile_job(*in.triangles, *in.views, *in.classes, data, layout, job);
         return out;
       }
+      if (layout.tiled_solves) announce_tiles(layout.plan, options);  // before the merge reads the results
       evidence = merge_tile_jobs(layout, in.views->size(), int(in.classes->size()), data.count_views, job);
     } else {
       evidence = class_evidence_of_triangles(*in.triangles, *in.views, *in.classes, data);  // stage 1
@@ -405,7 +439,7 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   const Fixed_faces fixed = fixed_faces(in, geometry.normals.size(), C);
   for (const std::uint32_t f : fixed.faces)  // the user said its class: not void
     if (f < void_seen_area.size()) void_seen_area[f] = std::max(void_seen_area[f], 1.f);
-  if (options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve) {
+  if (argmax) {
     if (!evidence) throw std::invalid_argument("labeling: the argmax method needs views, not data costs");
     // A fixed face is a seen face whose evidence is all for its class: it keeps
     // it, and unseen faces take their labels from it as from any seen face.
@@ -429,7 +463,8 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
     if (own_costs.size() == geometry.normals.size() * std::size_t(C)) certain_rows(own_costs, fixed, C);
   }
   const std::vector<float>& costs = in.data_costs && fixed.empty() ? *in.data_costs : own_costs;
-  out.labels = mrf_stages(geometry, costs, in, fixed, ground_truth, options, report);
+  if (!tiles_known) tiles = labeling_tile_plan(geometry, options, report);  // data costs given, or the tile jobs' merge
+  out.labels = mrf_stages(geometry, costs, in, fixed, ground_truth, tiles, options, report);
   void_unseen_faces(out.labels, void_seen_area);  // after the solve: see Labeling_options::unseen
   return out;
 }

@@ -51,9 +51,10 @@ Tile_job_layout tile_job_layout(const Triangle_arrays& triangles, const Face_geo
 {
   Tile_job_layout layout;
   const std::size_t F = geometry.normals.size();
-  if (std::optional<Tile_plan> plan = labeling_tile_plan(geometry, options, report))
+  if (std::optional<Tile_plan> plan = labeling_tile_plan(geometry, options, report)) {
     layout.plan = std::move(*plan);
-  else  // untiled: one tile of every face (the plan of one cell)
+    layout.tiled_solves = true;
+  } else  // untiled: one tile of every face (the plan of one cell)
     layout.plan = make_tile_plan(std::vector<Cell_coordinates>(F, Cell_coordinates{0, 0, 0}), 1);
   const std::size_t T = layout.num_tiles();
   layout.boxes.resize(T);

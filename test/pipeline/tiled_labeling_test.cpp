@@ -24,6 +24,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <numeric>
 
 // The file's own namespace: its helpers cannot collide with another test file's in a unity batch.
 namespace sml_tiled_labeling_test {
@@ -205,6 +206,63 @@ TEST_F(Tiled_labeling, AutomaticSizeLeavesSmallScenesUntiled)
   const sml::Tile_plan plan = sml::make_tile_plan(cells, n);
   EXPECT_GT(plan.num_tiles(), 1u);
   if (n > 1) EXPECT_LE(cells.size(), 2000 * plan.num_tiles());
+}
+
+TEST_F(Tiled_labeling, TilesPlannedTellsTheRegionsOnceBeforeTheDataTerm)
+{
+  const Tiled_scene& s = scenes->front();
+  for (const int halo : {0, 2}) {
+    sml::Labeling_options o = tiled(1, halo);
+    std::vector<std::string> stages, stages_when_planned;
+    std::vector<sml::Tile_plan_sizes> calls;
+    o.stage_done = [&](const char* stage) { stages.push_back(stage); };
+    o.tiles_planned = [&](const sml::Tile_plan_sizes& t) {
+      calls.push_back(t);
+      stages_when_planned = stages;
+    };
+    const sml::Scene_labeling result = sml::label_scene(s.scene, o);
+    ASSERT_EQ(calls.size(), 1u) << "halo " << halo;
+    const sml::Tile_plan_sizes& t = calls.front();
+    EXPECT_EQ(stages_when_planned, std::vector<std::string>{"graph"}) << "halo " << halo;
+    EXPECT_EQ(stages, (std::vector<std::string>{"graph", "visibility+data", "coarse solve", "prior", "fine solve"}));
+    EXPECT_EQ(t.tile_size, 1);
+    EXPECT_EQ(t.halo, halo);
+    EXPECT_EQ(t.faces, s.scene.mesh.number_of_faces());
+    // The sizes are those of the solve's tiles and regions.
+    const sml::Tiled_solve_report& fine = result.report.fine_tiling;
+    ASSERT_TRUE(fine.tiled);
+    ASSERT_EQ(t.core_sizes.size(), fine.tiles);
+    ASSERT_EQ(t.region_sizes.size(), fine.tiles);
+    std::size_t cores = 0;
+    for (const std::size_t c : t.core_sizes) cores += c;
+    EXPECT_EQ(cores, t.faces);
+    EXPECT_EQ(*std::max_element(t.core_sizes.begin(), t.core_sizes.end()), fine.largest_tile);
+    EXPECT_EQ(*std::max_element(t.region_sizes.begin(), t.region_sizes.end()), fine.largest_region);
+    for (std::size_t k = 0; k < t.core_sizes.size(); ++k) {
+      if (halo == 0) EXPECT_EQ(t.region_sizes[k], t.core_sizes[k]);
+      else EXPECT_GE(t.region_sizes[k], t.core_sizes[k]);
+    }
+    if (halo > 0)
+      EXPECT_GT(std::accumulate(t.region_sizes.begin(), t.region_sizes.end(), std::size_t(0)), t.faces);
+  }
+  // A throwing hook stops the run before the data term; an untiled run never calls it.
+  sml::Labeling_options o = tiled(1, 1);
+  std::vector<std::string> stages;
+  o.stage_done = [&](const char* stage) { stages.push_back(stage); };
+  o.tiles_planned = [](const sml::Tile_plan_sizes&) { throw std::runtime_error("over the bound"); };
+  EXPECT_THROW(sml::label_scene(s.scene, o), std::runtime_error);
+  EXPECT_EQ(stages, std::vector<std::string>{"graph"});
+  o.tiling.tile_size = 0;
+  stages.clear();
+  EXPECT_NO_THROW(sml::label_scene(s.scene, o));
+  EXPECT_EQ(stages.front(), "visibility+data");
+  // Data costs given: called once, before the solves.
+  int calls = 0;
+  sml::Labeling_options d = tiled(1, 1);
+  d.tiles_planned = [&calls](const sml::Tile_plan_sizes&) { ++calls; };
+  sml::Labeling_report r;
+  label(s, d, r);
+  EXPECT_EQ(calls, 1);
 }
 
 TEST_F(Tiled_labeling, ProgramReportsTilesAndRefusesBadValues)

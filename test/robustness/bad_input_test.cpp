@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <limits>
 #include <sstream>
@@ -399,6 +400,26 @@ TEST(Memory_limit, JobOverTheBoundFailsEarlyWithExitCode5)
   const Run_result ok = run_sml("--quiet label --max-memory 1G --scene " + quote(base_scene()) + " --out " +
                                   quote(dir / "out"), dir / "err");
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  // A tiled run is checked again once its tiles are known: with a halo that
+  // makes every region the whole scene, two threads hold twice its faces in
+  // regions, over a bound that the untiled estimate fits.
+  const Run_result untiled = run_sml("--threads 2 label --max-memory 1 --scene " + quote(base_scene()) + " --out " +
+                                       quote(dir / "out"), dir / "err");
+  ASSERT_EQ(untiled.exit_code, 5) << untiled.err;
+  const std::size_t at = untiled.err.find("needs about ");
+  ASSERT_NE(at, std::string::npos) << untiled.err;
+  const double untiled_mib = std::stod(untiled.err.substr(at + 12));
+  const std::string bound = std::to_string(int(std::ceil(untiled_mib)) + 1) + "M";
+  const Run_result fits = run_sml("--quiet --threads 2 label --max-memory " + bound + " --scene " +
+                                    quote(base_scene()) + " --out " + quote(dir / "out"), dir / "err");
+  EXPECT_EQ(fits.exit_code, 0) << fits.err;
+  fs::remove_all(dir / "out");
+  const Run_result tiled = run_sml("--threads 2 label --max-memory " + bound + " --tile-size 1 --halo 1000 --scene " +
+                                     quote(base_scene()) + " --out " + quote(dir / "out"), dir / "err");
+  EXPECT_EQ(tiled.exit_code, 5) << tiled.err;
+  EXPECT_NE(tiled.err.find("tiles, halo 1000, largest region"), std::string::npos) << tiled.err;
+  EXPECT_NE(tiled.err.find("more than --max-memory"), std::string::npos) << tiled.err;
+  EXPECT_TRUE(files_under(dir / "out").empty());
   const Run_result bad = run_sml("label --max-memory 12Q --scene " + quote(base_scene()) + " --out " +
                                    quote(dir / "bad"), dir / "err");
   EXPECT_EQ(bad.exit_code, 2) << bad.err;

@@ -60,6 +60,9 @@ struct Tile_job
 struct Tile_job_layout
 {
   Tile_plan plan;
+  /// Whether `plan` is the solves' tiles (labeling_tile_plan); false: the
+  /// labeling is untiled and `plan` is one tile of every face.
+  bool tiled_solves = false;
   /// Per tile, the box of its faces' vertices.
   std::vector<Eigen::AlignedBox3d> boxes;
   /// Per view and tile (view-major), whether the view may see the tile.
