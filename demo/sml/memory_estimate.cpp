@@ -147,12 +147,15 @@ View_scores scores_of(const View& v, double network_scale)
 //    graph of the faces being solved. Untiled, that is every face once. Tiled, each
 //    region in flight (core plus halo, one per thread, the largest first) has its own,
 //    so the solved faces are the sum S of the `threads` largest regions, and the
-//    estimate counts max(F, S) of them. Calibrated on the same 4M-face scene, --threads
-//    2, --tile-size auto (33 tiles of one cell), 2026-12-18: halo 4 makes regions of the
-//    whole scene (S = 8M), peak 4092-4152 MiB, 1670 MiB (438 bytes per extra face) above
-//    the untiled 2481; halo 1 (largest region 1.85M, S < F) peaks at 2461-2553, the
-//    untiled peak within 3%. (Until then tiled runs used 700 + 16 C per face whatever
-//    the plan, which refused the 20M-facet tiled run that fits.)
+//    estimate counts max(F, S) of them (smaller regions do not lower the peak below
+//    the untiled one by much: the other stages then make it, 0.78x at 1M faces).
+//    Calibrated on the same 4M-face scene, --threads 2, --tile-size auto (33 tiles of
+//    one cell), 2026-12-18: halo 4 makes regions of the whole scene (S = 8M), peak
+//    4044-4152 MiB in four runs, 1670 MiB (438 bytes per extra solved face) above the
+//    untiled 2481, estimate 5080 (1.22-1.26x); halo 1 (largest region 1.85M, S < F)
+//    peaks at 2461-2553, the untiled peak within 3%. (Until then tiled runs used
+//    700 + 16 C per face whatever the plan, which refused the 20M-facet tiled run that
+//    fits.)
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the

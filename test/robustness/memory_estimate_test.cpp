@@ -9,7 +9,8 @@
 // without a bound, whose peak resident size (wait4's ru_maxrss of that child
 // alone) is the measured peak. The estimate must be at least the measured
 // peak (the program's own baseline is part of both: the estimate counts 64 MiB
-// for it) and at most 3 times it plus 64 MiB.
+// for it) and at most 3 times it plus 64 MiB. A tiled point (every region the
+// whole scene, two in flight) checks the estimate made once the tiles are known.
 #include "robustness/robustness_util.h"
 
 #include <gtest/gtest.h>
@@ -25,6 +26,8 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <string>
+#include <vector>
 
 extern char** environ;  // POSIX: declared by no header (posix_spawn takes it)
 
@@ -121,6 +124,9 @@ struct Point
   int faces, map_width, map_height;
   double camera_factor;  ///< camera size / map size
   const char* dtype;
+  /// Extra `sml label` options: a tiled run, whose estimate is the one made
+  /// once its tiles are known (refused under a bound just above the untiled one).
+  std::vector<std::string> tiling = {};
 };
 
 TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
@@ -136,13 +142,15 @@ TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
     {5000, 400, 300, 40.0, "float16"},     // a 16000x12000 camera
     {40000, 320, 240, 100.0, "uint8"},     // a 32000x24000 camera, a larger mesh
     {250000, 640, 480, 1.0, "uint8"},      // the bytes per face weigh more than the program
+    // Tiled, with every region the whole scene: two of them in flight.
+    {250000, 640, 480, 1.0, "uint8", {"--tile-size", "3", "--halo", "1000"}},
   };
   int k = 0;
   for (const Point& p : points) {
     const fs::path scene = root / ("scene_" + std::to_string(k++));
     const std::string what = std::to_string(p.faces) + " faces, maps " + std::to_string(p.map_width) + "x" +
                              std::to_string(p.map_height) + " " + p.dtype + ", camera x" +
-                             std::to_string(p.camera_factor);
+                             std::to_string(p.camera_factor) + (p.tiling.empty() ? "" : ", tiled");
     const Child_run synth = run_child({"--quiet", "synth", "--preset", "street", "--faces", std::to_string(p.faces),
                                        "--views", "2", "--width", std::to_string(p.map_width), "--height",
                                        std::to_string(p.map_height), "--dtype", p.dtype, "--out", scene.string()},
@@ -151,14 +159,24 @@ TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
     if (p.camera_factor != 1.0) scale_cameras(scene, p.camera_factor);
     fs::remove_all(scene / "gt");  // sml label does not read them; keep the scene to what it reads
 
-    const std::vector<std::string> label = {"--quiet", "--threads", "2", "label", "--scene", scene.string(),
-                                            "--out", (scene / "out").string()};
+    std::vector<std::string> label = {"--quiet", "--threads", "2", "label", "--scene", scene.string(),
+                                      "--out", (scene / "out").string()};
+    label.insert(label.end(), p.tiling.begin(), p.tiling.end());
     std::vector<std::string> refused = label;
     refused.insert(refused.end(), {"--max-memory", "1"});
     const Child_run bound = run_child(refused, root / "bound.err");
     ASSERT_EQ(bound.exit_code, 5) << what << ": " << bound.err;
-    const double estimate = estimate_mib(bound.err);
+    double estimate = estimate_mib(bound.err);
     ASSERT_GT(estimate, 0.0) << what << ": " << bound.err;
+    if (!p.tiling.empty()) {
+      std::vector<std::string> tiled = label;
+      tiled.insert(tiled.end(), {"--max-memory", std::to_string(int(std::ceil(estimate)) + 1) + "M"});
+      const Child_run second = run_child(tiled, root / "bound.err");
+      ASSERT_EQ(second.exit_code, 5) << what << ", tiled: " << second.err;
+      ASSERT_NE(second.err.find("largest region"), std::string::npos) << second.err;
+      ASSERT_GT(estimate_mib(second.err), estimate) << second.err;
+      estimate = estimate_mib(second.err);
+    }
 
     const Child_run run = run_child(label, root / "run.err");
     ASSERT_EQ(run.exit_code, 0) << what << ": " << run.err;
