@@ -7,6 +7,7 @@
 
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -184,6 +185,27 @@ TEST_F(Mpi_label, BadLikelihoodFileOfAnotherProcessIsReportedOnceWithExitThree)
   EXPECT_EQ(output.find("process 1 of 2"), std::string::npos) << "said by process 0 only: " << output;
   EXPECT_FALSE(fs::exists(out / "labels.txt"));
   EXPECT_FALSE(fs::exists(out / "report.json"));
+}
+
+TEST_F(Mpi_label, TiledRunOverTheMemoryBoundExitsFiveBeforeTheDataTerm)
+{
+  // Every process makes the same plan and the same estimate: all refuse it
+  // (exit 5, the tiles named), and mpirun ends, with nothing written.
+  std::string output;
+  const fs::path out = *root / "over_bound";
+  ASSERT_EQ(label(0, "--max-memory 1", out, output), 5) << output;
+  const std::size_t at = output.find("needs about ");
+  ASSERT_NE(at, std::string::npos) << output;
+  const std::string bound = " --max-memory " + std::to_string(int(std::ceil(std::stod(output.substr(at + 12)))) + 1) + "M";
+  for (const int P : {1, 2}) {
+    EXPECT_EQ(label(P, "--tile-size 1 --halo 1000" + bound, out, output), 5) << "np " << P << ": " << output;
+    EXPECT_NE(output.find("largest region"), std::string::npos) << output;
+    EXPECT_EQ(output.find("data term, views"), std::string::npos) << "refused before the data term: " << output;
+    EXPECT_FALSE(fs::exists(out / "labels.txt")) << "np " << P;
+    EXPECT_FALSE(fs::exists(out / "report.json")) << "np " << P;
+  }
+  EXPECT_EQ(label(2, "--tile-size 1 --halo 0" + bound, out, output), 0) << "halo 0 fits: " << output;
+  EXPECT_NE(output.find("data term, views"), std::string::npos) << "the check above reads the log: " << output;
 }
 
 TEST_F(Mpi_label, OtherCommandsRefuseSeveralProcesses)
