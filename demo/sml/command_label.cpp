@@ -254,7 +254,10 @@ Run add_label_command(CLI::App& app)
       const double scores_scale = segmentation ? segmentation->options().scale : 1.0;  // --likelihood-scale
       // Untiled here; a tiled run is checked again once its tiles are known
       // (tiles_planned below), since its regions in flight may hold more faces.
-      const std::uint64_t need = estimate_label_peak_bytes(scene, threads, scores_scale) +
+      // A step of `sml tiles` other than the merge solves nothing.
+      const bool solves = !tile_job || tile_job->step == sml::internal::Tile_job::Step::merge;
+      const std::uint64_t need = (solves ? estimate_label_peak_bytes(scene, threads, scores_scale)
+                                         : estimate_tile_job_peak_bytes(scene, threads, scores_scale)) +
                                  (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
       if (limit > 0 && need > limit) {
         std::cerr << "sml: error: " << memory_refusal(scene, need, limit, threads) << std::endl;

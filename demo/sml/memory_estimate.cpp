@@ -155,7 +155,10 @@ View_scores scores_of(const View& v, double network_scale)
 //    untiled 2481, estimate 5080 (1.22-1.26x); halo 1 (largest region 1.85M, S < F)
 //    peaks at 2461-2553, the untiled peak within 3%. (Until then tiled runs used
 //    700 + 16 C per face whatever the plan, which refused the 20M-facet tiled run that
-//    fits.)
+//    fits.) A step of `sml tiles` that solves nothing (plan, run --tile K) counts none:
+//    2026-12-18, --threads 2, `tiles run` of the tile with the most views peaks at 307 MiB
+//    (1M faces, 6 of 40 views) and 962 MiB (4M faces, 1 of 10 views), estimates 536 and
+//    1740 MiB (1.75 / 1.8x; with the solve's share they were 953 and 3410).
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
@@ -170,8 +173,11 @@ View_scores scores_of(const View& v, double network_scale)
 // also covers the file's coordinates that a mesh whose recentring would not give them back
 // keeps, 24 bytes per vertex, about 12 per face: scene_format.md, "Recentring".)
 // test/robustness/memory_estimate_test.cpp compares it with measured peaks.
-std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale,
-                                        const Tile_plan_sizes* tiles)
+namespace {
+
+/// The estimate with `solved(F)` faces in the solve's graphs at a time (0: no solve).
+template <class Solved_faces>
+std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double network_scale, Solved_faces solved_faces)
 {
   const std::uint64_t faces = scene.mesh.number_of_faces();
   const std::uint64_t vertices = scene.mesh.number_of_vertices();
@@ -185,20 +191,33 @@ std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, do
     largest_overlay = std::max(largest_overlay, s.bytes + 20 * pixels);
   }
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
-  std::uint64_t solved = faces;
-  if (tiles) {
-    std::vector<std::size_t> regions = tiles->region_sizes;
-    const std::size_t k = std::min<std::size_t>(std::max(1u, threads), regions.size());
-    std::partial_sort(regions.begin(), regions.begin() + std::ptrdiff_t(k), regions.end(), std::greater<>());
-    std::uint64_t in_regions = 0;
-    for (std::size_t i = 0; i < k; ++i) in_regions += regions[i];
-    solved = std::max(solved, in_regions);
-  }
+  const std::uint64_t solved = solved_faces(faces);
   const std::uint64_t base = 64ull << 20;
   const std::uint64_t per_solved_face = 350, per_face = 480 + 16 * classes - per_solved_face;
   const std::uint64_t peak =
     base + per_face * faces + per_solved_face * solved + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;
+}
+
+} // namespace
+
+std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale,
+                                        const Tile_plan_sizes* tiles)
+{
+  return estimate_peak_bytes(scene, threads, network_scale, [&](std::uint64_t faces) {
+    if (!tiles) return faces;
+    std::vector<std::size_t> regions = tiles->region_sizes;
+    const std::size_t k = std::min<std::size_t>(std::max(1u, threads), regions.size());
+    std::partial_sort(regions.begin(), regions.begin() + std::ptrdiff_t(k), regions.end(), std::greater<>());
+    std::uint64_t in_regions = 0;
+    for (std::size_t i = 0; i < k; ++i) in_regions += regions[i];
+    return std::max(faces, in_regions);
+  });
+}
+
+std::uint64_t estimate_tile_job_peak_bytes(const Scene& scene, unsigned threads, double network_scale)
+{
+  return estimate_peak_bytes(scene, threads, network_scale, [](std::uint64_t) { return std::uint64_t(0); });
 }
 
 std::string memory_refusal(const Scene& scene, std::uint64_t need, std::uint64_t limit, unsigned threads,

@@ -33,6 +33,11 @@ std::uint64_t parse_memory_size(const std::string& text);
 std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0,
                                         const Tile_plan_sizes* tiles = nullptr);
 
+/// The same for a step of `sml tiles` that solves nothing (`plan`, `run
+/// --tile K`): the mesh, the geometry and the views in flight, without the
+/// solve's share.
+std::uint64_t estimate_tile_job_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0);
+
 /// A job that the estimate puts above the bound (exit code 5).
 class Memory_bound_error : public std::runtime_error
 {

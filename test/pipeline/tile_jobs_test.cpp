@@ -234,6 +234,41 @@ TEST_F(Tile_jobs, PlanRunMergeWritesWhatLabelWrites)
   }
 }
 
+TEST_F(Tile_jobs, StepsThatSolveNothingAreBoundWithoutTheSolve)
+{
+  // `tiles plan` and `tiles run` hold no solve: under a bound between their
+  // estimate and the labeling's, they run and the merge, which solves, exits 5.
+  const fs::path dir = *root / "bound";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scene = " --scene " + sml_test::quoted(*root / "scene") + " --out " + sml_test::quoted(dir / "out");
+  const auto estimate = [](const sml_test::Run_result& r) {
+    const std::size_t at = r.output.find("needs about ");
+    return at == std::string::npos ? -1.0 : std::stod(r.output.substr(at + 12));
+  };
+  const sml_test::Run_result label = sml_test::run_sml("--threads 2 label --max-memory 1 --tile-size 1" + scene, dir);
+  ASSERT_EQ(label.exit_code, 5) << label.output;
+  const fs::path work = dir / "work";
+  const std::string plan = "--threads 2 tiles plan --work " + sml_test::quoted(work) + " --tile-size 1" + scene;
+  const sml_test::Run_result job = sml_test::run_sml(plan + " --max-memory 1", dir);
+  ASSERT_EQ(job.exit_code, 5) << job.output;
+  const double label_mib = estimate(label), job_mib = estimate(job);
+  ASSERT_GT(job_mib, 0.0) << job.output;
+  ASSERT_LT(job_mib + 2.0, label_mib) << job.output << label.output;
+  const std::string bound = " --max-memory " + std::to_string(int((job_mib + label_mib) / 2)) + "M";
+  ASSERT_EQ(sml_test::run_sml(plan + bound, dir).exit_code, 0);
+  const std::size_t tiles = plan_tiles(work);
+  for (std::size_t k = 0; k < tiles; ++k) {
+    const sml_test::Run_result run = sml_test::run_sml(
+      "--quiet --threads 2 tiles run --work " + sml_test::quoted(work) + " --tile " + std::to_string(k), dir);
+    ASSERT_EQ(run.exit_code, 0) << "tile " << k << ": " << run.output;
+  }
+  const sml_test::Run_result merge = sml_test::run_sml("--threads 2 tiles merge --work " + sml_test::quoted(work), dir);
+  EXPECT_EQ(merge.exit_code, 5) << merge.output;
+  EXPECT_NE(merge.output.find("more than --max-memory"), std::string::npos) << merge.output;
+  EXPECT_FALSE(fs::exists(dir / "out" / "labels.txt"));
+}
+
 TEST_F(Tile_jobs, MissingStaleAndBrokenResultsAreRefusedWithTheTileToRerun)
 {
   const fs::path dir = *root / "refused";

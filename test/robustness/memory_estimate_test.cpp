@@ -20,6 +20,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -186,6 +187,50 @@ TEST(Memory_estimate, WithinMeasuredPeakAndThreeTimesItOverCameraAndMapSizes)
     EXPECT_LE(estimate, 3.0 * run.peak_mib + baseline_mib) << what;
     fs::remove_all(scene);
   }
+  fs::remove_all(root);
+}
+
+TEST(Memory_estimate, TileJobWithinItsMeasuredPeak)
+{
+  // `sml tiles run --tile K` solves nothing: its estimate leaves out the
+  // solve's share; it must still cover the job's peak (every job, here).
+  const fs::path root = scratch_root() / "memory_estimate_jobs";
+  fs::remove_all(root);
+  fs::create_directories(root);
+  const fs::path scene = root / "scene", work = root / "work";
+  const Child_run synth = run_child({"--quiet", "synth", "--preset", "street", "--faces", "250000", "--views", "6",
+                                     "--width", "640", "--height", "480", "--out", scene.string()},
+                                    root / "synth.err");
+  ASSERT_EQ(synth.exit_code, 0) << synth.err;
+  const std::vector<std::string> plan = {"--quiet", "--threads", "2", "tiles", "plan", "--work", work.string(),
+                                         "--scene", scene.string(), "--out", (root / "out").string(),
+                                         "--tile-size", "2"};
+  std::vector<std::string> refused = plan;
+  refused.insert(refused.end(), {"--max-memory", "1"});
+  const Child_run bound = run_child(refused, root / "bound.err");
+  ASSERT_EQ(bound.exit_code, 5) << bound.err;
+  const double estimate = estimate_mib(bound.err);  // the plan's and every job's: the same scene, no solve
+  ASSERT_GT(estimate, 0.0) << bound.err;
+  ASSERT_EQ(run_child(plan, root / "plan.err").exit_code, 0) << read_file(root / "plan.err");
+  std::size_t tiles = 0;
+  {
+    const std::string plan_json = read_file(work / "tiles.json");
+    for (std::size_t at = plan_json.find("\"result\""); at != std::string::npos; at = plan_json.find("\"result\"", at + 1))
+      ++tiles;
+  }
+  ASSERT_GE(tiles, 2u);
+  double largest = 0.0;
+  for (std::size_t k = 0; k < tiles; ++k) {
+    const Child_run run = run_child({"--quiet", "--threads", "2", "tiles", "run", "--work", work.string(), "--tile",
+                                     std::to_string(k)},
+                                    root / "run.err");
+    ASSERT_EQ(run.exit_code, 0) << "tile " << k << ": " << run.err;
+    largest = std::max(largest, run.peak_mib);
+    EXPECT_GE(estimate, run.peak_mib) << "tile " << k;
+  }
+  std::printf("[ memory ] tiles run, 250000 faces, %zu tiles: estimate %8.1f MiB, largest peak %7.1f MiB\n", tiles,
+              estimate, largest);
+  EXPECT_LE(estimate, 3.0 * largest + baseline_mib);
   fs::remove_all(root);
 }
 
