@@ -205,7 +205,8 @@ Run add_label_command(CLI::App& app)
       ->needs(images);
   add_segmentation_options(cmd, a->seg, images);
   cmd->add_option("--max-memory", a->max_memory,
-                  "Refuse (exit 5) a job whose estimated peak exceeds this (e.g. 8G, 500M; default 80% of RAM)");
+                  "Refuse (exit 5) a job whose estimated peak exceeds this (e.g. 8G, 500M; default 80% of RAM); "
+                  "a tiled run is checked again, before the data term, once its tiles are known");
 
   return [a, config]() {
     Stopwatch total, clock;
