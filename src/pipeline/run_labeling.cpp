@@ -366,11 +366,6 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
   // a plan before the work.
   std::optional<Tile_plan> tiles;
   bool tiles_known = false;
-  const auto plan_tiles = [&](const Face_geometry& g) {
-    tiles = labeling_tile_plan(g, options, report);
-    tiles_known = true;
-    if (tiles) announce_tiles(*tiles, options);
-  };
   const bool argmax = options.method == Labeling_method::argmax && in.last_stage == Last_stage::fine_solve;
   if (!argmax && options.tiling.tile_size != 0 && !options.tile_job && in.last_stage != Last_stage::data_term) {
     if (!in.geometry) {
@@ -379,7 +374,9 @@ Scene_labeling run_labeling(const Labeling_input& in, const Labeling_options& op
       report.graph_seconds = seconds_since(t0);
       stage_done(options, "graph");
     }
-    plan_tiles(in.geometry ? *in.geometry : *own_geometry);
+    tiles = labeling_tile_plan(in.geometry ? *in.geometry : *own_geometry, options, report);
+    tiles_known = true;
+    if (tiles) announce_tiles(*tiles, options);
   }
   if (!in.data_costs) {
     if (!in.views) throw std::invalid_argument("labeling: neither views nor data costs");
