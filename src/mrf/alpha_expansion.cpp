@@ -3,6 +3,7 @@
 
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
 #include <boost/graph/compressed_sparse_row_graph.hpp>
+#include <boost/property_map/function_property_map.hpp>
 #include <boost/property_map/property_map.hpp>
 
 #include <tbb/blocked_range.h>
@@ -69,8 +70,10 @@ public:
 
     // Heads and reverses are needed only until the CSR graph and its reverse
     // map exist; afterwards the graph's own targets are used.
-    std::vector<std::uint32_t> head(num_arcs), reverse(num_arcs);
-    m_edge.assign(num_arcs, 0);
+    std::vector<std::uint32_t> head(num_arcs);
+    m_reverse.resize(num_arcs);
+    std::vector<std::uint32_t>& reverse = m_reverse;  // kept: the reverse of arc a is arc reverse[a]
+    m_edge.assign(potts_arcs, 0);
     const std::uint32_t source_row = m_row[n], sink_row = m_row[n + 1];
     for (std::uint32_t v = 0; v < n; ++v) {
       const std::uint32_t r = m_row[v];
@@ -90,7 +93,7 @@ public:
       const std::uint32_t a = degree[u]++, b = degree[v]++;
       head[a] = v;
       head[b] = u;
-      m_edge[a] = m_edge[b] = static_cast<std::uint32_t>(k);
+      m_edge[potts_arc(u, a)] = m_edge[potts_arc(v, b)] = static_cast<std::uint32_t>(k);
       reverse[a] = b;
       reverse[b] = a;
     }
@@ -102,9 +105,7 @@ public:
       m_graph = Graph(boost::edges_are_sorted, arcs.begin(), arcs.end(), Graph::vertices_size_type(n + 2));
     }
     // Arc a of the CSR graph is arc a of the rows above: the reverse of a is
-    // the arc reverse[a], whose tail is the head of a.
-    m_reverse.resize(num_arcs);
-    for (std::size_t a = 0; a < num_arcs; ++a) m_reverse[a] = Arc(head[a], reverse[a]);
+    // the arc reverse[a], whose tail is the head of a (reverse_arcs()).
     m_residual.assign(num_arcs, Capacity(0));
     m_predecessor.resize(std::size_t(n) + 2);
     m_color.resize(std::size_t(n) + 2);
@@ -121,7 +122,7 @@ public:
     const auto edge_index = boost::get(boost::edge_index, m_graph);
     auto capacity = boost::make_iterator_property_map(m_residual.begin(), edge_index);
     boost::boykov_kolmogorov_max_flow(m_graph, capacity, capacity,
-                                      boost::make_iterator_property_map(m_reverse.begin(), edge_index),
+                                      reverse_arcs(),
                                       boost::make_iterator_property_map(m_predecessor.begin(), vertex_index),
                                       boost::make_iterator_property_map(m_color.begin(), vertex_index),
                                       boost::make_iterator_property_map(m_distance.begin(), vertex_index),
@@ -144,7 +145,7 @@ public:
       for (std::uint32_t a = m_row[v] + 2; a < m_row[v + 1]; ++a) {
         const std::uint32_t u = head(v, a);
         const int lu = labels[u];
-        const double w = m_problem.weights[m_edge[a]];
+        const double w = m_problem.weights[m_edge[potts_arc(v, a)]];
         const bool u_moves = lu != alpha && m_color[u] == Color_traits::white();
         if (u_moves) {
           if (u < v) continue; // the pair was counted from u
@@ -189,7 +190,7 @@ private:
         const double take = m_problem.unary_cost(v, alpha);
         for (std::uint32_t a = r + 2; a < r_end; ++a) {
           const int lu = labels[head(v, a)];
-          const double w = m_problem.weights[m_edge[a]];
+          const double w = m_problem.weights[m_edge[potts_arc(v, a)]];
           if (lu == alpha) {
             keep += w;
             m_residual[a] = Capacity(0);
@@ -212,16 +213,27 @@ private:
   }
 
   std::uint32_t head(std::uint32_t v, std::uint32_t a) const { return boost::target(Arc(v, a), m_graph); }
+  // The index among the node-node arcs of arc a of row v < N: the rows before
+  // v and row v itself start with two terminal arcs each.
+  static std::uint32_t potts_arc(std::uint32_t v, std::uint32_t a) { return a - 2 * (v + 1); }
+  // Boost's BK reads the reverse of an arc as an arc (tail, index); the tail
+  // is the arc's head, so 4 bytes per arc hold it where an array of
+  // descriptors took 8 (at 1M faces, 7M arcs: 28 MB of the solve's peak).
+  auto reverse_arcs() const
+  {
+    return boost::make_function_property_map<Arc>(
+      [this](const Arc& a) { return Arc(boost::target(a, m_graph), m_reverse[a.idx]); });
+  }
 
   const Potts_problem& m_problem;
   std::uint32_t m_num_nodes;
   std::uint32_t m_source;
   std::uint32_t m_sink;
   std::vector<std::uint32_t> m_row;  // row offsets, N + 3
-  std::vector<std::uint32_t> m_edge; // Potts edge of every node-node arc (unused for terminal arcs)
+  std::vector<std::uint32_t> m_edge; // Potts edge of every node-node arc, by potts_arc()
   Graph m_graph;
   std::vector<Capacity> m_residual;  // capacities, then residual capacities
-  std::vector<Arc> m_reverse;
+  std::vector<std::uint32_t> m_reverse;  // the reverse of every arc, by index
   std::vector<Arc> m_predecessor;
   std::vector<Color> m_color;
   std::vector<std::int32_t> m_distance;
