@@ -133,32 +133,29 @@ View_scores scores_of(const View& v, double network_scale)
 } // namespace
 
 // What `sml label` allocates (the code, with the sizes the data term really uses):
-//  - once: the mesh, its flat arrays and adjacency, the geometry, the MRF graph and
-//    cost tables, the prior's statistics: 480 + 16 C bytes per face untiled, plus the
-//    program itself (64 MiB). Calibrated with /usr/bin/time -v (maximum resident set
-//    size) on synthesized street scenes (C = 4), 10 views of 1600x1200, --threads 2,
-//    2026-12-17: 250k / 1M / 4M faces peak at 234 / 682 / 2481 MiB, 628 bytes per face
-//    between the sizes, all terms included; this formula gives 686 per face with the
-//    per-view terms below, 1.37-1.47x the peaks with the headroom. (Until then the
-//    figure was 700 + 16 C, from 2026-11 peaks of 640 bytes per face: 1.8x the peaks
-//    of today's code, which refused the 20M-facet untiled run that peaks at 12.1 GB on
-//    a 24 GiB machine.)
-//  - of these, 350 bytes per face are the solve's: the Potts problem and the solver's
-//    graph of the faces being solved. Untiled, that is every face once. Tiled, each
-//    region in flight (core plus halo, one per thread, the largest first) has its own,
-//    so the solved faces are the sum S of the `threads` largest regions, and the
-//    estimate counts max(F, S) of them (smaller regions do not lower the peak below
-//    the untiled one by much: the other stages then make it, 0.78x at 1M faces).
-//    Calibrated on the same 4M-face scene, --threads 2, --tile-size auto (33 tiles of
-//    one cell), 2026-12-18: halo 4 makes regions of the whole scene (S = 8M), peak
-//    4044-4152 MiB in four runs, 1670 MiB (438 bytes per extra solved face) above the
-//    untiled 2481, estimate 5080 (1.22-1.26x); halo 1 (largest region 1.85M, S < F)
-//    peaks at 2461-2553, the untiled peak within 3%. (Until then tiled runs used
-//    700 + 16 C per face whatever the plan, which refused the 20M-facet tiled run that
-//    fits.) A step of `sml tiles` that solves nothing (plan, run --tile K) counts none:
-//    2026-12-18, --threads 2, `tiles run` of the tile with the most views peaks at 307 MiB
-//    (1M faces, 6 of 40 views) and 962 MiB (4M faces, 1 of 10 views), estimates 536 and
-//    1740 MiB (1.75 / 1.8x; with the solve's share they were 953 and 3410).
+//  - once: the mesh, its flat arrays and adjacency, the geometry, the cost tables,
+//    the prior's statistics: 130 + 16 C bytes per face, plus the program itself
+//    (64 MiB);
+//  - the solve: the Potts problem and the solver's flow graph of the faces being
+//    solved, 280 bytes per face. Untiled, that is every face once (410 + 16 C per
+//    face in all). Tiled, each region in flight (core plus halo, one per thread, the
+//    largest first) has its own, so the solved faces are the sum S of the `threads`
+//    largest regions, and the estimate counts max(F, S) of them (smaller regions do
+//    not lower the peak below the untiled one by much: the other stages then make it,
+//    0.78x at 1M faces). A step of `sml tiles` that solves nothing (plan, run --tile K)
+//    counts none.
+//    Calibrated with /usr/bin/time -v (maximum resident set size) on synthesized street
+//    scenes (C = 4), 10 views of 1600x1200, --threads 2, 2026-12-18, after the flow
+//    graph's reverse arcs became 4-byte indices (alpha_expansion.cpp): untiled, 250k /
+//    1M / 4M / 20M faces peak at 214 / 611 / 2180 / 10361 MiB, estimates 319 / 870 /
+//    3070 / 14800 (1.41-1.49x); tiled, 4M faces, --tile-size auto (33 tiles of one cell)
+//    --halo 4, regions of the whole scene (S = 8M): peak 3573 MiB, 365 bytes per extra
+//    solved face above the untiled peak, estimate 4410 (1.23x). `tiles run` of the tile
+//    with the most views: 307 MiB (1M faces, 6 of 40 views) and 962 MiB (4M, 1 of 10),
+//    estimates 536 and 1740 (1.75 / 1.8x). History: 700 + 16 C per face until
+//    2026-12-17 (1.8x the peaks; it refused a 20M-facet run that fits in 24 GiB), then
+//    480 + 16 C with 350 of it the solve's, whatever the tiling (tiled runs: 700 + 16 C
+//    until 2026-12-18).
 //  - per view in flight (--threads of them): the scores in memory (a .npy file's body;
 //    a PNG decoded, then a byte per pixel), the face-ID and depth buffers, 8 bytes per
 //    pixel AT THE SCORES' SIZE (accumulate_class_evidence renders each view with the
@@ -193,7 +190,7 @@ std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double n
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
   const std::uint64_t solved = solved_faces(faces);
   const std::uint64_t base = 64ull << 20;
-  const std::uint64_t per_solved_face = 350, per_face = 480 + 16 * classes - per_solved_face;
+  const std::uint64_t per_solved_face = 280, per_face = 130 + 16 * classes;
   const std::uint64_t peak =
     base + per_face * faces + per_solved_face * solved + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;

@@ -196,7 +196,8 @@ TEST_F(Mpi_label, TiledRunOverTheMemoryBoundExitsFiveBeforeTheDataTerm)
   ASSERT_EQ(label(0, "--max-memory 1", out, output), 5) << output;
   const std::size_t at = output.find("needs about ");
   ASSERT_NE(at, std::string::npos) << output;
-  const std::string bound = " --max-memory " + std::to_string(int(std::ceil(std::stod(output.substr(at + 12)))) + 1) + "M";
+  // Just above the untiled estimate (printed to 3 digits), below the tiled one (2 MiB more for 6000 faces).
+  const std::string bound = " --max-memory " + std::to_string(std::llround((std::stod(output.substr(at + 12)) + 0.2) * 1024)) + "K";
   for (const int P : {1, 2}) {
     EXPECT_EQ(label(P, "--tile-size 1 --halo 1000" + bound, out, output), 5) << "np " << P << ": " << output;
     EXPECT_NE(output.find("largest region"), std::string::npos) << output;

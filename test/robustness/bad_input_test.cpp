@@ -409,7 +409,9 @@ TEST(Memory_limit, JobOverTheBoundFailsEarlyWithExitCode5)
   const std::size_t at = untiled.err.find("needs about ");
   ASSERT_NE(at, std::string::npos) << untiled.err;
   const double untiled_mib = std::stod(untiled.err.substr(at + 12));
-  const std::string bound = std::to_string(int(std::ceil(untiled_mib)) + 1) + "M";
+  // Just above the untiled estimate (printed to 3 digits: within 0.05 MiB here),
+  // well below the tiled one (1.7 MiB more for this scene's 5k faces).
+  const std::string bound = std::to_string(std::llround((untiled_mib + 0.2) * 1024)) + "K";
   const Run_result fits = run_sml("--quiet --threads 2 label --max-memory " + bound + " --scene " +
                                     quote(base_scene()) + " --out " + quote(dir / "out"), dir / "err");
   EXPECT_EQ(fits.exit_code, 0) << fits.err;
