@@ -260,10 +260,11 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
       r.prior_seconds = report.prior_seconds;
     }
     t0 = Clock::now();
-    std::vector<float> unary = data_costs;
+    // The unaries data + mu1 prior, summed in float as the tables are, written
+    // straight into the problem (no faces x classes copy held through the solve).
+    Potts_problem fine = make_problem(g, disc, data_costs, C, w.mu2, w.mu3);
     if (!prior.empty())
-      for (std::size_t i = 0; i < unary.size(); ++i) unary[i] += float(w.mu1) * prior[i];
-    Potts_problem fine = make_problem(g, disc, unary, C, w.mu2, w.mu3);
+      for (std::size_t i = 0; i < fine.unary.size(); ++i) fine.unary[i] = double(data_costs[i] + float(w.mu1) * prior[i]);
     make_hard(fine, fixed);  // the whole unary of a fixed face, prior included
     const std::vector<int> before = labels;
     report.fine = solve_labeling_mrf(fine, labels, Solve_stage::fine, solver, options, tiles, report.fine_tiling);
