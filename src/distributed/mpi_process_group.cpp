@@ -21,6 +21,10 @@ namespace {
 /// MPI counts are ints: messages go in pieces of at most 1 GiB.
 constexpr std::size_t piece_bytes = std::size_t(1) << 30;
 
+/// Broadcasts above this size send their body with blocking calls, once every
+/// process has joined (broadcast()).
+constexpr std::size_t large_message_bytes = std::size_t(1) << 20;
+
 void check(int code, const char* what)
 {
   if (code == MPI_SUCCESS) return;
@@ -78,10 +82,12 @@ public:
     check(MPI_Irecv(&n, 1, MPI_UINT64_T, from, int(tag), MPI_COMM_WORLD, &request), "MPI_Irecv");
     wait_politely(request, "MPI_Irecv");
     Message message(n);
+    // The sender sends the body right after the size: a blocking receive
+    // waits for the transfer only (sleeps between tests slowed it).
     for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
       const int count = int(std::min(piece_bytes, message.size() - at));
-      check(MPI_Irecv(message.data() + at, count, MPI_BYTE, from, int(tag), MPI_COMM_WORLD, &request), "MPI_Irecv");
-      wait_politely(request, "MPI_Irecv");
+      check(MPI_Recv(message.data() + at, count, MPI_BYTE, from, int(tag), MPI_COMM_WORLD, MPI_STATUS_IGNORE),
+            "MPI_Recv");
     }
     return message;
   }
@@ -93,6 +99,19 @@ public:
     check(MPI_Ibcast(&n, 1, MPI_UINT64_T, root, MPI_COMM_WORLD, &request), "MPI_Ibcast");
     wait_politely(request, "MPI_Ibcast");
     message.resize(n);
+    if (n > large_message_bytes) {
+      // A large body with blocking calls: a nonblocking collective advances
+      // only inside MPI_Test, so the sleeps between tests made it crawl (a
+      // 36 MB all_gather took 80 ms on one machine). The root has not waited
+      // for the others yet: a polite barrier first, so that the blocking calls
+      // wait for the transfer only.
+      barrier();
+      for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
+        const int count = int(std::min(piece_bytes, message.size() - at));
+        check(MPI_Bcast(message.data() + at, count, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+      }
+      return;
+    }
     for (std::size_t at = 0; at < message.size(); at += piece_bytes) {
       const int count = int(std::min(piece_bytes, message.size() - at));
       check(MPI_Ibcast(message.data() + at, count, MPI_BYTE, root, MPI_COMM_WORLD, &request), "MPI_Ibcast");
@@ -127,9 +146,9 @@ public:
     constexpr std::size_t piece = piece_bytes / sizeof(std::uint64_t);
     for (std::size_t at = 0; at < values.size(); at += piece) {
       const int count = int(std::min(piece, values.size() - at));
-      check(MPI_Iallreduce(MPI_IN_PLACE, values.data() + at, count, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD, &request),
-            "MPI_Iallreduce");
-      wait_politely(request, "MPI_Iallreduce");
+      // Every process has joined (the sizes' reductions completed): blocking.
+      check(MPI_Allreduce(MPI_IN_PLACE, values.data() + at, count, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD),
+            "MPI_Allreduce");
     }
   }
 
