@@ -160,6 +160,39 @@ TEST_F(Mpi_label, TiledReportHasSeveralTiles)
   EXPECT_GE(r.at("result").at("tiling").at("seam_strips").get<int>(), 1);
 }
 
+TEST_F(Mpi_label, LargeMessagesTravelBitForBit)
+{
+  // The data term's ranges of sums above 1 MiB per process go by the blocking
+  // path of broadcast() (a polite barrier, then MPI_Bcast): the posteriors in
+  // labeled.ply, and so the sums, are the plain run's bytes for 2 and 3 processes.
+  const fs::path large = *root / "large_scene";
+  std::string output;
+  ASSERT_EQ(run_shell(quoted(sml_test::sml_program()) +
+                        " synth --preset street --faces 90000 --views 3 --width 160 --height 120 --out " + quoted(large),
+                      *root / "large_synth.log", output),
+            0)
+    << output;
+  const auto run = [&](int processes, const fs::path& out) {
+    const std::string program = processes == 0 ? quoted(sml_test::sml_program()) + " "
+                                               : mpirun(processes) + quoted(sml_test::sml_program()) + " ";
+    return run_shell(program + "--threads 1 label --tile-size 0 --scene " + quoted(large) + " --out " + quoted(out),
+                     *root / (out.filename().string() + ".log"), output);
+  };
+  const fs::path alone = *root / "large_alone";
+  ASSERT_EQ(run(0, alone), 0) << output;
+  const nlohmann::json r = nlohmann::json::parse(read_text(alone / "report.json"));
+  const std::size_t faces = r.at("inputs").at("faces").get<std::size_t>();
+  const std::size_t classes = r.at("inputs").at("classes").size();
+  // Guards the test: the smallest range of 3 processes is above the 1 MiB threshold.
+  EXPECT_GT(faces / 3 * (classes * sizeof(double) + sizeof(float)), std::size_t(1) << 20) << faces << " faces";
+  for (const int P : {2, 3}) {
+    const fs::path out = *root / ("large_np" + std::to_string(P));
+    ASSERT_EQ(run(P, out), 0) << "np " << P << ": " << output;
+    for (const char* file : {"labels.txt", "labeled.ply"})
+      EXPECT_TRUE(read_text(alone / file) == read_text(out / file)) << "np " << P << ": " << file << " differs";
+  }
+}
+
 TEST_F(Mpi_label, BadLikelihoodFileOfAnotherProcessIsReportedOnceWithExitThree)
 {
   // View 1 belongs to process 1 of 2: its failure travels to process 0, which says it, once.
