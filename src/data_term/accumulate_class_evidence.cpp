@@ -587,20 +587,14 @@ Class_evidence accumulate_class_evidence(const std::vector<View>& views, int num
     internal::mark_failure_shared();  // every process throws it: process 0 says it
     first_failure->raise();
   }
-  // Each process's range of faces, to every process.
-  const std::size_t lo = internal::faces_begin(me, F, P), hi = internal::faces_begin(me + 1, F, P);
-  internal::Message_writer w;
-  w.values(ev.mass.data() + lo * std::size_t(C), (hi - lo) * std::size_t(C)).values(ev.seen_area.data() + lo, hi - lo);
-  if (!ev.view_count.empty()) w.values(ev.view_count.data() + lo, hi - lo);
-  const std::vector<internal::Message> ranges = group.all_gather(w.take());
+  // Each process's range of faces, to every process, in place (no copy of
+  // the faces x classes sums: 1.4 GB at 20M faces and 4 classes).
   for (int p = 0; p < P; ++p) {
-    if (p == me) continue;
     const std::size_t b = internal::faces_begin(p, F, P), e = internal::faces_begin(p + 1, F, P);
-    internal::Message_reader r(ranges[std::size_t(p)]);
-    r.values(ev.mass.data() + b * std::size_t(C), (e - b) * std::size_t(C)).values(ev.seen_area.data() + b, e - b);
-    if (!ev.view_count.empty()) r.values(ev.view_count.data() + b, e - b);
-    if (!r.at_end())
-      throw std::logic_error("data term: the faces of process " + std::to_string(p) + " came malformed");
+    group.broadcast_bytes(ev.mass.data() + b * std::size_t(C), (e - b) * std::size_t(C) * sizeof(double), p);
+    group.broadcast_bytes(ev.seen_area.data() + b, (e - b) * sizeof(float), p);
+    if (!ev.view_count.empty())
+      group.broadcast_bytes(ev.view_count.data() + b, (e - b) * sizeof(ev.view_count[0]), p);
   }
   return ev;
 }

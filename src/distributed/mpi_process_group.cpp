@@ -129,20 +129,19 @@ public:
     return all;
   }
 
+  void broadcast_bytes(void* data, std::size_t bytes, int root) override
+  {
+    same_count_everywhere(bytes, "broadcast of bytes");
+    auto* p = static_cast<std::uint8_t*>(data);
+    for (std::size_t at = 0; at < bytes; at += piece_bytes) {
+      const int count = int(std::min(piece_bytes, bytes - at));
+      check(MPI_Bcast(p + at, count, MPI_BYTE, root, MPI_COMM_WORLD), "MPI_Bcast");
+    }
+  }
+
   void sum_over_processes(std::vector<std::uint64_t>& values) override
   {
-    // The sizes first, so that a mismatch is an error rather than a hang or
-    // a sum of unrelated elements.
-    std::uint64_t n = values.size(), largest = 0;
-    MPI_Request request;
-    check(MPI_Iallreduce(&n, &largest, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
-    wait_politely(request, "MPI_Iallreduce");
-    std::uint64_t smallest = 0;
-    check(MPI_Iallreduce(&n, &smallest, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
-    wait_politely(request, "MPI_Iallreduce");
-    if (smallest != largest)
-      throw std::logic_error("process group: sum over processes of " + std::to_string(n) +
-                             " values where another process has " + std::to_string(n == smallest ? largest : smallest));
+    same_count_everywhere(values.size(), "sum over processes");
     constexpr std::size_t piece = piece_bytes / sizeof(std::uint64_t);
     for (std::size_t at = 0; at < values.size(); at += piece) {
       const int count = int(std::min(piece, values.size() - at));
@@ -160,6 +159,23 @@ public:
   }
 
 private:
+  /// Checks that every process passed `n` (a mismatch is an error rather than
+  /// a hang, a torn buffer or a sum of unrelated elements). Two reductions,
+  /// waited for politely: when they end every process has joined, so that the
+  /// blocking calls after them wait for the transfer only.
+  void same_count_everywhere(std::uint64_t n, const char* what)
+  {
+    std::uint64_t largest = 0, smallest = 0;
+    MPI_Request request;
+    check(MPI_Iallreduce(&n, &largest, 1, MPI_UINT64_T, MPI_MAX, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
+    wait_politely(request, "MPI_Iallreduce");
+    check(MPI_Iallreduce(&n, &smallest, 1, MPI_UINT64_T, MPI_MIN, MPI_COMM_WORLD, &request), "MPI_Iallreduce");
+    wait_politely(request, "MPI_Iallreduce");
+    if (smallest != largest)
+      throw std::logic_error(std::string("process group: ") + what + " of " + std::to_string(n) +
+                             " where another process has " + std::to_string(n == smallest ? largest : smallest));
+  }
+
   int m_rank = 0, m_size = 1;
 };
 

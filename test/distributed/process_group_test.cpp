@@ -33,6 +33,46 @@ TEST(Process_group, SerialGroupIsOneProcess)
   EXPECT_THROW(g.broadcast(m, 1), std::logic_error);
 }
 
+TEST(Process_group, BroadcastOfBytesGoesInPlace)
+{
+  // The serial group: the root's bytes stay; no other root.
+  Serial_process_group g;
+  std::vector<double> values{1.5, -2.0, 3.25};
+  g.broadcast_bytes(values.data(), values.size() * sizeof(double), 0);
+  EXPECT_EQ(values, (std::vector<double>{1.5, -2.0, 3.25}));
+  EXPECT_THROW(g.broadcast_bytes(values.data(), sizeof(double), 1), std::logic_error);
+
+  // The default through broadcast(), seen from a process that is not the
+  // root: the root's bytes land in place; another size is refused.
+  struct Second_of_two final : Process_group
+  {
+    Message root_bytes;
+    int rank() const override { return 1; }
+    int size() const override { return 2; }
+    std::string engine() const override { return "test"; }
+    void send(int, Message_tag, const Message&) override {}
+    Message receive(int, Message_tag) override { return {}; }
+    void broadcast(Message& m, int root) override
+    {
+      if (root == 0) m = root_bytes;
+    }
+    std::vector<Message> all_gather(const Message& m) override { return {root_bytes, m}; }
+    void sum_over_processes(std::vector<std::uint64_t>&) override {}
+    void barrier() override {}
+  } second;
+  const std::vector<float> sent{0.5f, 7.f};
+  second.root_bytes.assign(reinterpret_cast<const std::uint8_t*>(sent.data()),
+                           reinterpret_cast<const std::uint8_t*>(sent.data() + sent.size()));
+  std::vector<float> got(2, -1.f);
+  second.broadcast_bytes(got.data(), got.size() * sizeof(float), 0);
+  EXPECT_EQ(got, sent);
+  std::vector<float> three(3, -1.f);
+  EXPECT_THROW(second.broadcast_bytes(three.data(), three.size() * sizeof(float), 0), std::logic_error);
+  std::vector<float> mine{9.f, 9.f};
+  second.broadcast_bytes(mine.data(), mine.size() * sizeof(float), 1);  // its own broadcast: its bytes stay
+  EXPECT_EQ(mine, (std::vector<float>{9.f, 9.f}));
+}
+
 TEST(Process_group, CurrentGroupIsSerialUnlessSet)
 {
   // This test program is not started by mpirun: nothing joined, the serial group.

@@ -16,7 +16,7 @@
 ///
 /// Every member is called from one thread at a time (the MPI implementation
 /// asks for MPI_THREAD_SERIALIZED), in the same order on every process for the
-/// collective ones (broadcast, all_gather, barrier).
+/// collective ones (broadcast, broadcast_bytes, all_gather, sum_over_processes, barrier).
 
 #include <cstddef>
 #include <cstdint>
@@ -58,6 +58,20 @@ public:
   virtual void broadcast(Message& message, int root) = 0;
   /// Collective: every process's `message`, indexed by rank, in every process.
   virtual std::vector<Message> all_gather(const Message& message) = 0;
+  /// Collective: the `bytes` bytes at `data` of process `root` into the same
+  /// place of every process, which passes the same `bytes`; no copy is made
+  /// where the implementation can help it (the MPI group's goes in place).
+  /// The default goes through broadcast(), with two copies.
+  virtual void broadcast_bytes(void* data, std::size_t bytes, int root)
+  {
+    Message m;
+    if (rank() == root) m.assign(static_cast<const std::uint8_t*>(data), static_cast<const std::uint8_t*>(data) + bytes);
+    broadcast(m, root);
+    if (m.size() != bytes)
+      throw std::logic_error("process group: a broadcast of " + std::to_string(m.size()) + " bytes where " +
+                             std::to_string(bytes) + " were expected");
+    if (rank() != root && bytes > 0) std::memcpy(data, m.data(), bytes);
+  }
   /// Collective: every process passes a vector of the same size and gets
   /// back, in it, the element-wise sums over the processes. Integer sums are
   /// exact, so the result does not depend on how the processes are combined
