@@ -76,6 +76,7 @@ Run add_label_command(CLI::App& app)
     bool vertex_labels = false, plain_ply = false;  // labeled.ply's vertex labels, labeled_colors.ply
     std::string solver = solver_or_default(o.solver_backend).name;
     std::string tile_size = "0";  // Labeling_options::Tiling: untiled
+    CLI::Option* tile_size_option = nullptr;  // not given: tiles chosen from --max-memory when the untiled run exceeds it
     Segmentation_args seg;  // --images and --segmentation-model: scores from the photos, no likelihood file
   };
   auto a = std::make_shared<Args>();
@@ -151,10 +152,14 @@ Run add_label_command(CLI::App& app)
                   "reference: it sweeps until no move helps and ignores --max-sweeps and --tolerance)")
     ->check(CLI::IsMember({potts_solver(Sml_alpha_expansion_tag()).name, potts_solver(Cgal_alpha_expansion_tag()).name}))
     ->capture_default_str();
-  cmd->add_option("--tile-size", a->tile_size,
-                  "Solve the MRFs in tiles of N x N x N cells of the local prior's lattice, in parallel (0: untiled; "
-                  "auto: untiled up to 262144 faces, else tiles of about that many faces; never depends on --threads)")
-    ->check(CLI::IsMember({"auto"}) | CLI::Range(0, 1 << 30))->capture_default_str();
+  a->tile_size_option =
+    cmd->add_option("--tile-size", a->tile_size,
+                    "Solve the MRFs in tiles of N x N x N cells of the local prior's lattice, in parallel (0: untiled; "
+                    "auto: untiled up to 262144 faces, else tiles of about that many faces; never depends on "
+                    "--threads). Not given: untiled, unless the untiled run would exceed --max-memory: then the "
+                    "largest N whose tiles fit it (report.json: parameters.tile_size \"memory\", the N in "
+                    "result.tiling)")
+      ->check(CLI::IsMember({"auto"}) | CLI::Range(0, 1 << 30))->capture_default_str();
   cmd->add_option("--halo", o.tiling.halo, "Tiled solve: lattice cells of halo solved around each tile")
     ->check(CLI::Range(0, 1 << 20))->capture_default_str();
   cmd->add_option("--seam-width", o.tiling.seam_width,
@@ -248,6 +253,8 @@ Run add_label_command(CLI::App& app)
       log(a->fixed_labels.string() + ": " + std::to_string(fixed_faces) + " faces fixed");
     const double load_seconds = clock.lap();
     std::function<void(const Tile_plan_sizes&)> memory_check;  // --max-memory once the tiles are known
+    std::function<bool(const Tile_plan_sizes&)> tiles_fit;       // Tiling::by_memory: within --max-memory
+    bool tiles_by_memory = false;
     {
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
       const unsigned threads =
@@ -257,20 +264,40 @@ Run add_label_command(CLI::App& app)
       // (tiles_planned below), since its regions in flight may hold more faces.
       // A step of `sml tiles` other than the merge solves nothing.
       const bool solves = !tile_job || tile_job->step == sml::internal::Tile_job::Step::merge;
+      const std::uint64_t segmentation_need =
+        segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0;
       const std::uint64_t need = (solves ? estimate_label_peak_bytes(scene, threads, scores_scale)
                                          : estimate_tile_job_peak_bytes(scene, threads, scores_scale)) +
-                                 (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
-      if (limit > 0 && need > limit) {
+                                 segmentation_need;
+      const auto tiled_need = [&scene, threads, scores_scale, segmentation_need](const Tile_plan_sizes& tiles) {
+        return estimate_label_peak_bytes(scene, threads, scores_scale, &tiles) + segmentation_need;
+      };
+      // Without --tile-size, a run over the bound is tiled when tiles can fit
+      // it: the largest size whose estimate does (Tiling::by_memory). The least
+      // a tiled run needs is that with no region in flight.
+      // A tile size given by number is checked against the least a tiled run
+      // needs here, and against its tiles' estimate once they are known.
+      const bool tiles_given = a->tile_size != "auto" && a->tile_size != "0";
+      const bool tiles_may_fit = solves && !tile_job && tiled_need(Tile_plan_sizes()) <= limit;
+      tiles_by_memory = tiles_may_fit && a->tile_size_option->count() == 0 && limit > 0 && need > limit;
+      if (limit > 0 && need > limit && !tiles_by_memory && !(tiles_given && tiles_may_fit)) {
         std::cerr << "sml: error: " << memory_refusal(scene, need, limit, threads) << std::endl;
         return int(exit_out_of_memory);
       }
-      memory_check = [&scene, &segmentation, limit, threads, scores_scale](const Tile_plan_sizes& tiles) {
-        const std::uint64_t tiled_need = estimate_label_peak_bytes(scene, threads, scores_scale, &tiles) +
-                                         (segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0);
-        if (limit > 0 && tiled_need > limit) {
+      if (tiles_by_memory) {
+        log("the untiled run needs about " + format_bytes(need) + ", more than --max-memory " + format_bytes(limit) +
+            ": tiles chosen to fit it");
+        tiles_fit = [tiled_need, limit](const Tile_plan_sizes& tiles) { return tiled_need(tiles) <= limit; };
+      }
+      memory_check = [&scene, limit, threads, tiled_need, by_memory = tiles_by_memory](const Tile_plan_sizes& tiles) {
+        const std::uint64_t need_of_tiles = tiled_need(tiles);
+        if (by_memory)
+          log("tiles of " + std::to_string(tiles.tile_size) + " cells, halo " + std::to_string(tiles.halo) + ": " +
+              std::to_string(tiles.region_sizes.size()) + " tiles, about " + format_bytes(need_of_tiles));
+        if (limit > 0 && need_of_tiles > limit) {
           std::size_t largest = 0;
           for (const std::size_t r : tiles.region_sizes) largest = std::max(largest, r);
-          throw Memory_bound_error(memory_refusal(scene, tiled_need, limit, threads,
+          throw Memory_bound_error(memory_refusal(scene, need_of_tiles, limit, threads,
                                                   std::to_string(tiles.region_sizes.size()) + " tiles, halo " +
                                                     std::to_string(tiles.halo) + ", largest region " +
                                                     std::to_string(largest) + " faces"));
@@ -293,6 +320,7 @@ Run add_label_command(CLI::App& app)
     o.data.visibility_cache = visibility_cache;
     if (a->solver == potts_solver(Cgal_alpha_expansion_tag()).name) o.solver_backend = potts_solver(Cgal_alpha_expansion_tag());
     o.tiling.tile_size = a->tile_size == "auto" ? Labeling_options::Tiling::automatic : std::stoi(a->tile_size);
+    if (tiles_by_memory) o.tiling.tile_size = Labeling_options::Tiling::by_memory;
     std::shared_ptr<const Network_likelihood_source> network;
     if (segmentation) {
       network = std::make_shared<const Network_likelihood_source>(segmentation, a->seg.images);
@@ -317,6 +345,7 @@ Run add_label_command(CLI::App& app)
 
     o.tile_job = tile_job;
     o.tiles_planned = memory_check;
+    o.tiles_fit = tiles_fit;
     const Scene_labeling result = label_scene(scene, o, fixed_labels);
     if (!whole_outputs) return int(exit_ok);  // the plan or a tile's result is written; sml tiles says what
     const Labeling_report& r = result.report;

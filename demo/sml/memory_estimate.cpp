@@ -172,9 +172,16 @@ View_scores scores_of(const View& v, double network_scale)
 // test/robustness/memory_estimate_test.cpp compares it with measured peaks.
 namespace {
 
-/// The estimate with `solved(F)` faces in the solve's graphs at a time (0: no solve).
+/// What a tiled run holds beside the regions' graphs, per face of the mesh:
+/// the whole coarse or fine problem the regions are restricted from, its
+/// incidence, the tile plan and the seam strips.
+constexpr std::uint64_t per_tiled_face = 110;
+
+/// The estimate with `solved(F)` faces in the solve's graphs at a time (0: no
+/// solve) and `extra_per_face` more bytes for every face of the mesh.
 template <class Solved_faces>
-std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double network_scale, Solved_faces solved_faces)
+std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double network_scale, Solved_faces solved_faces,
+                                  std::uint64_t extra_per_face = 0)
 {
   const std::uint64_t faces = scene.mesh.number_of_faces();
   const std::uint64_t vertices = scene.mesh.number_of_vertices();
@@ -190,7 +197,7 @@ std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double n
   const std::uint64_t in_flight = std::max<std::uint64_t>(1, std::min<std::uint64_t>(threads, scene.views.size()));
   const std::uint64_t solved = solved_faces(faces);
   const std::uint64_t base = 64ull << 20;
-  const std::uint64_t per_solved_face = 280, per_face = 130 + 16 * classes;
+  const std::uint64_t per_solved_face = 280, per_face = 130 + 16 * classes + extra_per_face;
   const std::uint64_t peak =
     base + per_face * faces + per_solved_face * solved + std::max(in_flight * largest_view, largest_overlay);
   return peak + peak / 4;
@@ -201,15 +208,18 @@ std::uint64_t estimate_peak_bytes(const Scene& scene, unsigned threads, double n
 std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale,
                                         const Tile_plan_sizes* tiles)
 {
-  return estimate_peak_bytes(scene, threads, network_scale, [&](std::uint64_t faces) {
-    if (!tiles) return faces;
-    std::vector<std::size_t> regions = tiles->region_sizes;
-    const std::size_t k = std::min<std::size_t>(std::max(1u, threads), regions.size());
-    std::partial_sort(regions.begin(), regions.begin() + std::ptrdiff_t(k), regions.end(), std::greater<>());
-    std::uint64_t in_regions = 0;
-    for (std::size_t i = 0; i < k; ++i) in_regions += regions[i];
-    return std::max(faces, in_regions);
-  });
+  if (!tiles) return estimate_peak_bytes(scene, threads, network_scale, [](std::uint64_t faces) { return faces; });
+  return estimate_peak_bytes(
+    scene, threads, network_scale,
+    [&](std::uint64_t) {
+      std::vector<std::size_t> regions = tiles->region_sizes;
+      const std::size_t k = std::min<std::size_t>(std::max(1u, threads), regions.size());
+      std::partial_sort(regions.begin(), regions.begin() + std::ptrdiff_t(k), regions.end(), std::greater<>());
+      std::uint64_t in_regions = 0;
+      for (std::size_t i = 0; i < k; ++i) in_regions += regions[i];
+      return in_regions;
+    },
+    per_tiled_face);
 }
 
 std::uint64_t estimate_tile_job_peak_bytes(const Scene& scene, unsigned threads, double network_scale)

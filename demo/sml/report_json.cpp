@@ -71,8 +71,9 @@ nlohmann::json labeling_options_json(const Labeling_options& o, const Labeling_r
   j["up"] = o.up.isZero(0.0) ? nlohmann::json("cameras") : nlohmann::json({o.up.x(), o.up.y(), o.up.z()});
   j["solver"] = solver_or_default(o.solver_backend).name;
   j["max_sweeps"] = o.solver.max_sweeps;
-  j["tile_size"] = o.tiling.tile_size == Labeling_options::Tiling::automatic ? nlohmann::json("auto")
-                                                                            : nlohmann::json(o.tiling.tile_size);
+  j["tile_size"] = o.tiling.tile_size == Labeling_options::Tiling::automatic   ? nlohmann::json("auto")
+                   : o.tiling.tile_size == Labeling_options::Tiling::by_memory ? nlohmann::json("memory")
+                                                                               : nlohmann::json(o.tiling.tile_size);
   j["halo"] = o.tiling.halo;
   j["seam_width"] = o.tiling.seam_width;
   j["tolerance"] = o.solver.relative_tolerance;

@@ -160,10 +160,14 @@ struct Labeling_options
   /// faces (lattice_tiles.h, automatic_tile_size()), so the labels never depend
   /// on the number of threads. Untiled by default because, measured at 1M faces
   /// (doc/scale_out.md), halo 1 gives the untiled labels at three times the
-  /// solve's work and halo 0 changes 0.12% of them.
+  /// solve's work and halo 0 changes 0.12% of them. `by_memory`: the largest
+  /// size that makes two tiles or more and whose tiles `tiles_fit` accepts,
+  /// tried from the largest down (size 1 when none does, for tiles_planned
+  /// to refuse it); untiled when `tiles_fit` is empty.
   struct Tiling : Tiling_options
   {
     static constexpr int automatic = -1;
+    static constexpr int by_memory = -2;
     Tiling() { tile_size = 0; }
   } tiling;
   /// Visibility, likelihood source, palette and progress of the data term.
@@ -192,6 +196,10 @@ struct Labeling_options
   /// the program refuses there a plan whose regions in flight would exceed
   /// --max-memory (doc/bad_input.md, "Memory"). May be empty.
   std::function<void(const Tile_plan_sizes&)> tiles_planned;
+  /// For `tiling.tile_size == Tiling::by_memory`: whether the solves of these
+  /// tiles fit (the program: within --max-memory). Called once per tile size
+  /// tried, before the data term. May be empty (then by_memory is untiled).
+  std::function<bool(const Tile_plan_sizes&)> tiles_fit;
   /// The file-based tiled mode's step (`sml tiles`, internal/tile_jobs.h), or
   /// null: the whole labeling. Not part of the stable API.
   std::shared_ptr<internal::Tile_job> tile_job;

@@ -85,21 +85,55 @@ namespace sml::internal {
 std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const Labeling_options& options,
                                             Labeling_report& report)
 {
-  const Labeling_options::Tiling& t = options.tiling;
-  if (t.tile_size < 0 && t.tile_size != Labeling_options::Tiling::automatic)
-    throw Option_error("tile_size", "expected 0 (untiled), a number of lattice cells >= 1 or automatic, found " +
+  using Tiling = Labeling_options::Tiling;
+  const Tiling& t = options.tiling;
+  if (t.tile_size < 0 && t.tile_size != Tiling::automatic && t.tile_size != Tiling::by_memory)
+    throw Option_error("tile_size", "expected 0 (untiled), a number of lattice cells >= 1, automatic or by_memory, found " +
                                       std::to_string(t.tile_size));
   if (t.halo < 0) throw Option_error("halo", "expected a number of lattice cells >= 0, found " + std::to_string(t.halo));
   if (t.seam_width < 0)
     throw Option_error("seam_width", "expected a number of edges >= 0, found " + std::to_string(t.seam_width));
   const std::size_t F = geometry.centroids.size();
-  if (t.tile_size == 0 || (t.tile_size == Labeling_options::Tiling::automatic && F <= automatic_tile_faces))
+  if (t.tile_size == 0 || (t.tile_size == Tiling::automatic && F <= automatic_tile_faces) ||
+      (t.tile_size == Tiling::by_memory && !options.tiles_fit))
     return std::nullopt;
   report.frame = scene_frame(geometry.normals, geometry.centroids, geometry.areas, report.up.up);
   std::vector<Cell_coordinates> cells = lattice_cells(geometry.normals, geometry.centroids, options.local, report.frame);
-  const int size = t.tile_size == Labeling_options::Tiling::automatic ? automatic_tile_size(cells) : t.tile_size;
+  if (t.tile_size == Tiling::by_memory) {
+    // From the largest size that makes two tiles down to 1: the first whose
+    // tiles fit; else size 1 (smallest regions), which tiles_planned refuses.
+    std::int32_t extent = 1;
+    for (int a = 0; a < 3; ++a) {
+      std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
+      for (const Cell_coordinates& c : cells) {
+        lo = std::min(lo, c[a]);
+        hi = std::max(hi, c[a]);
+      }
+      if (!cells.empty()) extent = std::max(extent, hi - lo + 1);
+    }
+    for (std::int32_t n = extent; n >= 2; --n) {
+      Tile_plan plan = make_tile_plan(cells, int(n));
+      if (plan.num_tiles() >= 2 && options.tiles_fit(tile_plan_sizes(plan, t.halo))) return plan;
+    }
+    // Size 1, whether it fits or not (one tile on a scene of one cell): the
+    // run is never left untiled, and so unchecked, here.
+    return make_tile_plan(std::move(cells), 1);
+  }
+  const int size = t.tile_size == Tiling::automatic ? automatic_tile_size(cells) : t.tile_size;
   if (size == 0) return std::nullopt;
   return make_tile_plan(std::move(cells), size);
+}
+
+Tile_plan_sizes tile_plan_sizes(const Tile_plan& plan, int halo)
+{
+  Tile_plan_sizes sizes;
+  sizes.tile_size = plan.tile_size;
+  sizes.halo = halo;
+  sizes.faces = plan.node_tile.size();
+  sizes.core_sizes.resize(plan.num_tiles());
+  for (std::size_t t = 0; t < plan.num_tiles(); ++t) sizes.core_sizes[t] = plan.tile_core_size(t);
+  sizes.region_sizes = tile_region_sizes(plan, halo);
+  return sizes;
 }
 
 namespace {

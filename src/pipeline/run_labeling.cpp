@@ -156,15 +156,7 @@ void check_kept(const std::vector<int>& labels, const Fixed_faces& fixed, const 
 /// Tells Labeling_options::tiles_planned what the tiles' solves will hold.
 void announce_tiles(const Tile_plan& plan, const Labeling_options& options)
 {
-  if (!options.tiles_planned) return;
-  Tile_plan_sizes sizes;
-  sizes.tile_size = plan.tile_size;
-  sizes.halo = options.tiling.halo;
-  sizes.faces = plan.node_tile.size();
-  sizes.core_sizes.resize(plan.num_tiles());
-  for (std::size_t t = 0; t < plan.num_tiles(); ++t) sizes.core_sizes[t] = plan.tile_core_size(t);
-  sizes.region_sizes = tile_region_sizes(plan, options.tiling.halo);
-  options.tiles_planned(sizes);
+  if (options.tiles_planned) options.tiles_planned(tile_plan_sizes(plan, options.tiling.halo));
 }
 
 /// Stages 3 to 5: the coarse solve (when the prior needs it), the prior's cost

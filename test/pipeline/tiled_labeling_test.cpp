@@ -16,6 +16,8 @@
 #include <sml/synth/synthesize.h>
 
 #include <gtest/gtest.h>
+
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
@@ -288,6 +290,65 @@ TEST_F(Tiled_labeling, ProgramReportsTilesAndRefusesBadValues)
       "-q label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(*root / "bad") + " " + bad, *root);
     EXPECT_EQ(b.exit_code, 2) << bad << ": " << b.output;
   }
+}
+
+TEST_F(Tiled_labeling, WithoutTileSizeARunOverTheMemoryBoundIsTiledToFitIt)
+{
+  // The "without --tile-size, a size chosen from the memory bound":
+  // untiled when it fits, else the largest tile size whose estimate fits.
+  ASSERT_TRUE(fs::exists(sml_test::sml_program())) << sml_test::sml_program() << " is not built (target sml_program)";
+  const fs::path scene = *root / "street1";
+  const auto run = [&](const std::string& options, const fs::path& out) {
+    fs::remove_all(out);
+    return sml_test::run_sml("--threads 2 label --scene " + sml_test::quoted(scene) + " --out " + sml_test::quoted(out) +
+                               " --halo 0 " + options,
+                             *root);
+  };
+  const sml_test::Run_result untiled = run("--tile-size 0 --max-memory 1", *root / "mem_untiled");
+  ASSERT_EQ(untiled.exit_code, 5) << untiled.output;
+  const std::size_t at = untiled.output.find("needs about ");
+  ASSERT_NE(at, std::string::npos) << untiled.output;
+  const double untiled_mib = std::stod(untiled.output.substr(at + 12));
+  const double faces = 20000;
+  const auto kib = [](double mib) { return std::to_string(std::llround(mib * 1024)) + "K"; };
+  // Below the untiled estimate (3 digits: within 0.05 MiB), above the tiled
+  // ones of small regions (about 2 MiB lower for 20k faces with halo 0).
+  const std::string bound = " --max-memory " + kib(untiled_mib - 0.3);
+
+  const fs::path chosen = *root / "mem_chosen";
+  const sml_test::Run_result r = run(bound, chosen);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("tiles chosen to fit it"), std::string::npos) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(sml_test::read_text(chosen / "report.json"));
+  EXPECT_EQ(j["parameters"]["tile_size"], "memory");
+  const int n = j["result"]["tiling"]["tile_size"].get<int>();
+  ASSERT_GE(n, 1);
+  std::cout << "[ chosen   ] tile size " << n << " under" << bound << " (untiled " << untiled_mib << " MiB)\n";
+  EXPECT_GE(j["result"]["tiling"]["tiles"].get<int>(), 2);
+  // The same labels as the size given by hand, without a bound.
+  const fs::path by_hand = *root / "mem_by_hand";
+  const sml_test::Run_result h = run("--tile-size " + std::to_string(n), by_hand);
+  ASSERT_EQ(h.exit_code, 0) << h.output;
+  EXPECT_TRUE(sml_test::read_text(chosen / "labels.txt") == sml_test::read_text(by_hand / "labels.txt"));
+  // The largest size that fits: the next one that still tiles does not.
+  const fs::path next = *root / "mem_next";
+  const sml_test::Run_result larger = run("--tile-size " + std::to_string(n + 1), next);
+  ASSERT_EQ(larger.exit_code, 0) << larger.output;
+  if (nlohmann::json::parse(sml_test::read_text(next / "report.json"))["result"]["tiling"]["tiles"].get<int>() >= 2) {
+    const sml_test::Run_result over = run("--tile-size " + std::to_string(n + 1) + bound, next);
+    EXPECT_EQ(over.exit_code, 5) << "tile size " << n + 1 << ": " << over.output;
+  }
+  // The untiled run asked for by name is refused under the same bound.
+  const sml_test::Run_result asked = run("--tile-size 0" + bound, *root / "mem_asked");
+  EXPECT_EQ(asked.exit_code, 5) << asked.output;
+  // Below what any tiling needs (the solve's 280 bytes a face, less the 110
+  // a tiled run adds, with 25% headroom): refused at once, nothing written.
+  const fs::path none = *root / "mem_none";
+  const sml_test::Run_result low =
+    run(" --max-memory " + kib(untiled_mib - 200.0 * 1.25 * faces / double(1 << 20)), none);
+  EXPECT_EQ(low.exit_code, 5) << low.output;
+  EXPECT_EQ(low.output.find("tiles chosen"), std::string::npos) << low.output;
+  EXPECT_FALSE(fs::exists(none / "labels.txt"));
 }
 
 } // namespace

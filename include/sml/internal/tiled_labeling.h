@@ -14,8 +14,12 @@
 
 namespace sml::internal {
 
+/// What the solves of `plan` with `halo` hold (Labeling_options::tiles_planned, tiles_fit).
+Tile_plan_sizes tile_plan_sizes(const Tile_plan& plan, int halo);
+
 /// The tiles of a labeling's MRFs, or none: `options.tiling.tile_size` 0, or
-/// automatic and automatic_tile_size() says untiled. When there are tiles, the
+/// automatic and automatic_tile_size() says untiled, or by_memory without
+/// `options.tiles_fit` (by_memory: see Labeling_options::Tiling). When there are tiles, the
 /// scene frame they are measured in is computed here (for `report.up`) and
 /// stored in `report.frame`, so the priors use the same one.
 /// \throws Option_error for a tile size, halo or seam width out of range
