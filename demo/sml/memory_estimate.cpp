@@ -140,10 +140,16 @@ View_scores scores_of(const View& v, double network_scale)
 //    solved, 280 bytes per face. Untiled, that is every face once (410 + 16 C per
 //    face in all). Tiled, each region in flight (core plus halo, one per thread, the
 //    largest first) has its own, so the solved faces are the sum S of the `threads`
-//    largest regions, and the estimate counts max(F, S) of them (smaller regions do
-//    not lower the peak below the untiled one by much: the other stages then make it,
-//    0.78x at 1M faces). A step of `sml tiles` that solves nothing (plan, run --tile K)
-//    counts none.
+//    largest regions; a tiled run also holds the whole problem the regions are
+//    restricted from, its incidence, the plan and the strips: 110 more bytes per face
+//    of the mesh (per_tiled_face). Calibrated 2026-12-25 (--tile-size auto): 1M faces,
+//    10 views, --threads 2, halo 0 / 1: peaks 503 / 675 MiB, estimates 782 / 1060
+//    (1.55 / 1.57x); 4M faces, 30 views, halo 0 with 1 and 2 threads, halo 1 with 2:
+//    1477 / 1623 / 2324 MiB, estimates 1980 / 2430 / 3470 (1.34 / 1.50 / 1.49x); 20M
+//    faces, 60 views, halo 0, one thread on each of 2 MPI processes: 7210 MiB per
+//    process, estimate 9470 (1.31x). Until then the estimate counted max(F, S) solved
+//    faces, so tiles never lowered it. A step of `sml tiles` that solves nothing (plan,
+//    run --tile K) counts none.
 //    Calibrated with /usr/bin/time -v (maximum resident set size) on synthesized street
 //    scenes (C = 4), 10 views of 1600x1200, --threads 2, 2026-12-18, after the flow
 //    graph's reverse arcs became 4-byte indices (alpha_expansion.cpp): untiled, 250k /

@@ -27,9 +27,10 @@ std::uint64_t parse_memory_size(const std::string& text);
 /// .npy header or the PNG's IHDR), at which the data term renders it; a view
 /// without a likelihood file (scores made by a network) at its camera's size
 /// times `network_scale` (--likelihood-scale). `tiles`: the solves run by
-/// these tiles (Labeling_options::tiles_planned), whose regions in flight (the
-/// `threads` largest) are counted where they hold more faces than the mesh;
-/// null: untiled, which is also the least a tiled run needs.
+/// these tiles (Labeling_options::tiles_planned, tiles_fit): their regions in
+/// flight (the `threads` largest) and what a tiled run holds beside them; with
+/// no region (an empty Tile_plan_sizes), the least any tiled run needs. Null:
+/// untiled.
 std::uint64_t estimate_label_peak_bytes(const Scene& scene, unsigned threads, double network_scale = 1.0,
                                         const Tile_plan_sizes* tiles = nullptr);
 
