@@ -255,6 +255,7 @@ Run add_label_command(CLI::App& app)
     std::function<void(const Tile_plan_sizes&)> memory_check;  // --max-memory once the tiles are known
     std::function<bool(const Tile_plan_sizes&)> tiles_fit;       // Tiling::by_memory: within --max-memory
     bool tiles_by_memory = false;
+    std::string memory_note;  // logged after the load's line
     {
       const std::uint64_t limit = a->max_memory.empty() ? default_memory_limit() : parse_memory_size(a->max_memory);
       const unsigned threads =
@@ -285,8 +286,8 @@ Run add_label_command(CLI::App& app)
         return int(exit_out_of_memory);
       }
       if (tiles_by_memory) {
-        log("the untiled run needs about " + format_bytes(need) + ", more than --max-memory " + format_bytes(limit) +
-            ": tiles chosen to fit it");
+        memory_note = "the untiled run needs about " + format_bytes(need) + ", more than --max-memory " +
+                      format_bytes(limit) + ": tiles chosen to fit it";
         tiles_fit = [tiled_need, limit](const Tile_plan_sizes& tiles) { return tiled_need(tiles) <= limit; };
       }
       memory_check = [&scene, limit, threads, tiled_need, by_memory = tiles_by_memory](const Tile_plan_sizes& tiles) {
@@ -306,6 +307,7 @@ Run add_label_command(CLI::App& app)
     }
     log("loaded " + std::to_string(scene.mesh.number_of_faces()) + " faces, " + std::to_string(scene.views.size()) +
         " views, " + std::to_string(scene.num_classes()) + " classes in " + std::to_string(load_seconds) + " s");
+    if (!memory_note.empty()) log(memory_note);
 
     Labeling_options o = a->o;
     o.method = from_word(a->method, o.method);

@@ -111,13 +111,29 @@ std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const
       }
       if (!cells.empty()) extent = std::max(extent, hi - lo + 1);
     }
-    for (std::int32_t n = extent; n >= 2; --n) {
-      Tile_plan plan = make_tile_plan(cells, int(n));
-      if (plan.num_tiles() >= 2 && options.tiles_fit(tile_plan_sizes(plan, t.halo))) return plan;
+    // Process 0 chooses and tells the others (several processes: each may
+    // see another bound, and they must solve the same tiles); size 1 when none
+    // fits, whether it fits or not (one tile on a scene of one cell): the run is
+    // never left untiled, and so unchecked, here.
+    internal::Process_group& group = internal::current_process_group();
+    std::int32_t chosen = 1;
+    if (group.rank() == 0)
+      for (std::int32_t n = extent; n >= 2; --n) {
+        const Tile_plan plan = make_tile_plan(cells, int(n));
+        if (plan.num_tiles() >= 2 && options.tiles_fit(tile_plan_sizes(plan, t.halo))) {
+          chosen = n;
+          break;
+        }
+      }
+    if (group.size() > 1) {
+      internal::Message_writer w;
+      w.value(chosen);
+      internal::Message m = w.take();
+      group.broadcast(m, 0);
+      internal::Message_reader r(m);
+      chosen = r.value<std::int32_t>();
     }
-    // Size 1, whether it fits or not (one tile on a scene of one cell): the
-    // run is never left untiled, and so unchecked, here.
-    return make_tile_plan(std::move(cells), 1);
+    return make_tile_plan(std::move(cells), int(chosen));
   }
   const int size = t.tile_size == Tiling::automatic ? automatic_tile_size(cells) : t.tile_size;
   if (size == 0) return std::nullopt;

@@ -193,6 +193,44 @@ TEST_F(Mpi_label, LargeMessagesTravelBitForBit)
   }
 }
 
+TEST_F(Mpi_label, TileSizeChosenFromTheMemoryBoundIsTheSameOnEveryProcessCount)
+{
+  // Without --tile-size, over the bound: process 0 chooses the size and tells
+  // the others; the files are the plain run's for 2 and 3 processes.
+  const fs::path scene20k = *root / "scene20k";
+  std::string output;
+  ASSERT_EQ(run_shell(quoted(sml_test::sml_program()) +
+                        " synth --preset street --faces 20000 --views 4 --width 240 --height 180 --out " + quoted(scene20k),
+                      *root / "scene20k.log", output),
+            0)
+    << output;
+  const auto run = [&](int processes, const std::string& options, const fs::path& out) {
+    const std::string program = processes == 0 ? quoted(sml_test::sml_program()) + " "
+                                               : mpirun(processes) + quoted(sml_test::sml_program()) + " ";
+    return run_shell(program + "--threads 1 label --halo 0 --scene " + quoted(scene20k) + " --out " + quoted(out) + " " +
+                       options,
+                     *root / (out.filename().string() + ".log"), output);
+  };
+  ASSERT_EQ(run(0, "--tile-size 0 --max-memory 1", *root / "bound_untiled"), 5) << output;
+  const std::size_t at = output.find("needs about ");
+  ASSERT_NE(at, std::string::npos) << output;
+  const std::string bound =
+    "--max-memory " + std::to_string(std::llround((std::stod(output.substr(at + 12)) - 0.3) * 1024)) + "K";
+  const fs::path alone = *root / "bound_alone";
+  ASSERT_EQ(run(0, bound, alone), 0) << output;
+  const nlohmann::json r = nlohmann::json::parse(read_text(alone / "report.json"));
+  ASSERT_EQ(r.at("parameters").at("tile_size"), "memory");
+  const int size = r.at("result").at("tiling").at("tile_size").get<int>();
+  ASSERT_GE(size, 1);
+  for (const int P : {2, 3}) {
+    const fs::path out = *root / ("bound_np" + std::to_string(P));
+    ASSERT_EQ(run(P, bound, out), 0) << "np " << P << ": " << output;
+    for (const char* file : {"labels.txt", "labeled.ply"})
+      EXPECT_TRUE(read_text(alone / file) == read_text(out / file)) << "np " << P << ": " << file << " differs";
+    EXPECT_EQ(process_free_report(alone / "report.json"), process_free_report(out / "report.json")) << "np " << P;
+  }
+}
+
 TEST_F(Mpi_label, BadLikelihoodFileOfAnotherProcessIsReportedOnceWithExitThree)
 {
   // View 1 belongs to process 1 of 2: its failure travels to process 0, which says it, once.
