@@ -301,44 +301,31 @@ std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int
   return region;
 }
 
-std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
+namespace {
+
+/// The region size of every tile of `tiles` (sorted (z, y, x), blocks of N
+/// cells) with `halo`, from the nodes per cell.
+std::vector<std::size_t> region_sizes_of_counts(const Cell_counts& counts, const std::vector<Cell_coordinates>& tiles,
+                                                int tile_size, int halo)
 {
-  if (halo < 0) throw std::invalid_argument("tile_region_sizes: halo must be >= 0, got " + std::to_string(halo));
-  const std::size_t T = plan.num_tiles();
+  const std::size_t T = tiles.size();
   std::vector<std::size_t> sizes(T, 0);
-  if (halo == 0) {
-    for (std::size_t t = 0; t < T; ++t) sizes[t] = plan.tile_core_size(t);
-    return sizes;
-  }
-  // The nodes per non-empty cell (a few thousand cells for millions of nodes).
-  std::map<Cell_coordinates, std::size_t, Zyx_less> per_cell;
-  {
-    Cell_coordinates last{0, 0, 0};
-    std::size_t run = 0;
-    for (const Cell_coordinates& c : plan.node_cells) {
-      if (run > 0 && c != last) {
-        per_cell[last] += run;
-        run = 0;
-      }
-      last = c;
-      ++run;
-    }
-    if (run > 0) per_cell[last] += run;
-  }
   // A cell c is in the region of block b along an axis when
   // b N - halo <= c < (b + 1) N + halo, that is floor((c - halo) / N) <= b <= floor((c + halo) / N).
-  const std::int64_t N = plan.tile_size, H = halo;
+  const std::int64_t N = tile_size, H = halo;
   const auto floor_div64 = [](std::int64_t a, std::int64_t b) { return a / b - ((a % b != 0 && a < 0) ? 1 : 0); };
   std::array<std::int64_t, 3> t_lo{}, t_hi{};  // the tiles' extent, to clamp a halo larger than the scene
   for (int a = 0; a < 3; ++a) {
     t_lo[a] = std::numeric_limits<std::int64_t>::max();
     t_hi[a] = std::numeric_limits<std::int64_t>::min();
-    for (const Cell_coordinates& b : plan.tiles) {
+    for (const Cell_coordinates& b : tiles) {
       t_lo[a] = std::min<std::int64_t>(t_lo[a], b[a]);
       t_hi[a] = std::max<std::int64_t>(t_hi[a], b[a]);
     }
   }
-  for (const auto& [c, count] : per_cell) {
+  for (std::size_t k = 0; k < counts.cells.size(); ++k) {
+    const Cell_coordinates& c = counts.cells[k];
+    const std::size_t count = counts.nodes[k];
     std::array<std::int64_t, 3> lo{}, hi{};
     std::int64_t volume = 1;
     for (int a = 0; a < 3; ++a) {
@@ -350,7 +337,7 @@ std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
     if (std::uint64_t(volume) > T) {  // a wide halo: test every tile rather than every block of the box
       for (std::size_t t = 0; t < T; ++t) {
         bool in = true;
-        for (int a = 0; a < 3; ++a) in = in && plan.tiles[t][a] >= lo[a] && plan.tiles[t][a] <= hi[a];
+        for (int a = 0; a < 3; ++a) in = in && tiles[t][a] >= lo[a] && tiles[t][a] <= hi[a];
         if (in) sizes[t] += count;
       }
       continue;
@@ -359,11 +346,73 @@ std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
       for (std::int64_t y = lo[1]; y <= hi[1]; ++y)
         for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {  // within the tiles' extent: int32
           const Cell_coordinates key{std::int32_t(x), std::int32_t(y), std::int32_t(z)};
-          const auto it = std::lower_bound(plan.tiles.begin(), plan.tiles.end(), key, Zyx_less());
-          if (it != plan.tiles.end() && *it == key) sizes[std::size_t(it - plan.tiles.begin())] += count;
+          const auto it = std::lower_bound(tiles.begin(), tiles.end(), key, Zyx_less());
+          if (it != tiles.end() && *it == key) sizes[std::size_t(it - tiles.begin())] += count;
         }
   }
   return sizes;
+}
+
+} // namespace
+
+Cell_counts count_nodes_per_cell(const std::vector<Cell_coordinates>& node_cells)
+{
+  // Runs of equal cells first (neighbouring nodes mostly share a cell), then the distinct cells.
+  std::map<Cell_coordinates, std::size_t, Zyx_less> per_cell;
+  Cell_coordinates last{0, 0, 0};
+  std::size_t run = 0;
+  for (const Cell_coordinates& c : node_cells) {
+    if (run > 0 && c != last) {
+      per_cell[last] += run;
+      run = 0;
+    }
+    last = c;
+    ++run;
+  }
+  if (run > 0) per_cell[last] += run;
+  Cell_counts counts;
+  counts.cells.reserve(per_cell.size());
+  counts.nodes.reserve(per_cell.size());
+  for (const auto& [c, n] : per_cell) {
+    counts.cells.push_back(c);
+    counts.nodes.push_back(n);
+  }
+  return counts;
+}
+
+void tile_sizes_of_counts(const Cell_counts& counts, int tile_size, int halo, std::vector<std::size_t>& core_sizes,
+                          std::vector<std::size_t>& region_sizes)
+{
+  if (tile_size < 1)
+    throw std::invalid_argument("tile_sizes_of_counts: tile_size must be >= 1, got " + std::to_string(tile_size));
+  if (halo < 0) throw std::invalid_argument("tile_sizes_of_counts: halo must be >= 0, got " + std::to_string(halo));
+  // The blocks of the cells, in (z, y, x) order as make_tile_plan numbers them.
+  std::vector<Cell_coordinates> tiles;
+  tiles.reserve(counts.cells.size());
+  for (const Cell_coordinates& c : counts.cells)
+    tiles.push_back({floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)});
+  std::sort(tiles.begin(), tiles.end(), Zyx_less());
+  tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
+  core_sizes.assign(tiles.size(), 0);
+  for (std::size_t k = 0; k < counts.cells.size(); ++k) {
+    const Cell_coordinates& c = counts.cells[k];
+    const Cell_coordinates b{floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)};
+    core_sizes[std::size_t(std::lower_bound(tiles.begin(), tiles.end(), b, Zyx_less()) - tiles.begin())] +=
+      counts.nodes[k];
+  }
+  region_sizes = halo == 0 ? core_sizes : region_sizes_of_counts(counts, tiles, tile_size, halo);
+}
+
+std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
+{
+  if (halo < 0) throw std::invalid_argument("tile_region_sizes: halo must be >= 0, got " + std::to_string(halo));
+  const std::size_t T = plan.num_tiles();
+  std::vector<std::size_t> sizes(T, 0);
+  if (halo == 0) {
+    for (std::size_t t = 0; t < T; ++t) sizes[t] = plan.tile_core_size(t);
+    return sizes;
+  }
+  return region_sizes_of_counts(count_nodes_per_cell(plan.node_cells), plan.tiles, plan.tile_size, halo);
 }
 
 Potts_problem restrict_potts_problem(const Potts_problem& problem, const Potts_incidence& incidence,

@@ -100,16 +100,19 @@ std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const
   report.frame = scene_frame(geometry.normals, geometry.centroids, geometry.areas, report.up.up);
   std::vector<Cell_coordinates> cells = lattice_cells(geometry.normals, geometry.centroids, options.local, report.frame);
   if (t.tile_size == Tiling::by_memory) {
-    // From the largest size that makes two tiles down to 1: the first whose
-    // tiles fit; else size 1 (smallest regions), which tiles_planned refuses.
+    // The sizes of every candidate from the nodes per cell (a few thousand
+    // cells), not from a plan per candidate, which made the choice take about
+    // 2.5 s more at 20M faces (now within the noise of the 3.4 s that the
+    // geometry and the plan take there).
+    const Cell_counts counts = count_nodes_per_cell(cells);
     std::int32_t extent = 1;
     for (int a = 0; a < 3; ++a) {
       std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
-      for (const Cell_coordinates& c : cells) {
+      for (const Cell_coordinates& c : counts.cells) {
         lo = std::min(lo, c[a]);
         hi = std::max(hi, c[a]);
       }
-      if (!cells.empty()) extent = std::max(extent, hi - lo + 1);
+      if (!counts.cells.empty()) extent = std::max(extent, hi - lo + 1);
     }
     // Process 0 chooses and tells the others (several processes: each may
     // see another bound, and they must solve the same tiles); size 1 when none
@@ -117,14 +120,19 @@ std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const
     // never left untiled, and so unchecked, here.
     internal::Process_group& group = internal::current_process_group();
     std::int32_t chosen = 1;
-    if (group.rank() == 0)
+    if (group.rank() == 0) {
+      Tile_plan_sizes sizes;
+      sizes.halo = t.halo;
+      sizes.faces = F;
       for (std::int32_t n = extent; n >= 2; --n) {
-        const Tile_plan plan = make_tile_plan(cells, int(n));
-        if (plan.num_tiles() >= 2 && options.tiles_fit(tile_plan_sizes(plan, t.halo))) {
+        sizes.tile_size = int(n);
+        tile_sizes_of_counts(counts, int(n), t.halo, sizes.core_sizes, sizes.region_sizes);
+        if (sizes.core_sizes.size() >= 2 && options.tiles_fit(sizes)) {
           chosen = n;
           break;
         }
       }
+    }
     if (group.size() > 1) {
       internal::Message_writer w;
       w.value(chosen);

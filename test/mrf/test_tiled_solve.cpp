@@ -182,6 +182,25 @@ TEST(TiledSolve, RegionSizesAreThoseOfTheRegions)
     }
   }
   EXPECT_THROW(tile_region_sizes(make_tile_plan(cells, 1), -1), std::invalid_argument);
+
+  // From the nodes per cell alone: the cores and regions of the plan, in its tile order.
+  const Cell_counts counts = count_nodes_per_cell(cells);
+  std::size_t counted = 0;
+  for (const std::size_t n : counts.nodes) counted += n;
+  EXPECT_EQ(counted, cells.size());
+  for (const int tile_size : {1, 2, 3, 5, 40})
+    for (const int halo : {0, 1, 2, 4, 7, 100}) {
+      const Tile_plan plan = make_tile_plan(cells, tile_size);
+      std::vector<std::size_t> cores, regions;
+      tile_sizes_of_counts(counts, tile_size, halo, cores, regions);
+      ASSERT_EQ(cores.size(), plan.num_tiles()) << "tile size " << tile_size;
+      for (std::size_t t = 0; t < plan.num_tiles(); ++t)
+        EXPECT_EQ(cores[t], plan.tile_core_size(t)) << "tile size " << tile_size << ", tile " << t;
+      EXPECT_EQ(regions, tile_region_sizes(plan, halo)) << "tile size " << tile_size << ", halo " << halo;
+    }
+  std::vector<std::size_t> cores, regions;
+  EXPECT_THROW(tile_sizes_of_counts(counts, 0, 1, cores, regions), std::invalid_argument);
+  EXPECT_THROW(tile_sizes_of_counts(counts, 1, -1, cores, regions), std::invalid_argument);
 }
 
 TEST(TiledSolve, TilesRegionsAndStripsAreWellFormed)

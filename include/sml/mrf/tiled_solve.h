@@ -118,6 +118,26 @@ std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int
 /// \throws std::invalid_argument when `halo < 0`
 std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo);
 
+/// The non-empty cells of `node_cells` with their numbers of nodes, in (z, y, x)
+/// order: all that the sizes of any tile plan of these nodes depend on.
+struct Cell_counts
+{
+  std::vector<Cell_coordinates> cells;
+  std::vector<std::size_t> nodes;  ///< per cell
+};
+
+/// The cells and counts of `node_cells` (one pass, then the distinct cells sorted).
+Cell_counts count_nodes_per_cell(const std::vector<Cell_coordinates>& node_cells);
+
+/// The sizes of the tiles make_tile_plan(node_cells, tile_size) makes, from
+/// the counts of count_nodes_per_cell(node_cells) alone (no per-node work: a
+/// few thousand cells for millions of nodes): every tile's core
+/// (`tile_core_size`) and region with `halo` (`tile_region_sizes`), in tile
+/// order. For choosing a tile size among many.
+/// \throws std::invalid_argument when `tile_size < 1` or `halo < 0`
+void tile_sizes_of_counts(const Cell_counts& counts, int tile_size, int halo, std::vector<std::size_t>& core_sizes,
+                          std::vector<std::size_t>& region_sizes);
+
 /// The subproblem of the nodes `region` (increasing, without repetition) with
 /// every other node fixed at `labels`: node `i` is `region[i]`, the edges with
 /// both ends in the region are kept in their order, and an edge (v, u) with u
