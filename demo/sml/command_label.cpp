@@ -287,7 +287,7 @@ Run add_label_command(CLI::App& app)
       }
       if (tiles_by_memory) {
         memory_note = "the untiled run needs about " + format_bytes(need) + ", more than --max-memory " +
-                      format_bytes(limit) + ": tiles chosen to fit it";
+                      format_bytes(limit) + ": tiles chosen to fit it, if any size does";
         tiles_fit = [tiled_need, limit](const Tile_plan_sizes& tiles) { return tiled_need(tiles) <= limit; };
       }
       memory_check = [&scene, limit, threads, tiled_need, by_memory = tiles_by_memory](const Tile_plan_sizes& tiles) {
@@ -298,10 +298,12 @@ Run add_label_command(CLI::App& app)
         if (limit > 0 && need_of_tiles > limit) {
           std::size_t largest = 0;
           for (const std::size_t r : tiles.region_sizes) largest = std::max(largest, r);
-          throw Memory_bound_error(memory_refusal(scene, need_of_tiles, limit, threads,
-                                                  std::to_string(tiles.region_sizes.size()) + " tiles, halo " +
-                                                    std::to_string(tiles.halo) + ", largest region " +
-                                                    std::to_string(largest) + " faces"));
+          throw Memory_bound_error(memory_refusal(
+            scene, need_of_tiles, limit, threads,
+            (by_memory ? "no tile size fits; the smallest, " + std::to_string(tiles.tile_size) + " cell: " : "") +
+              std::to_string(tiles.region_sizes.size()) + " tiles, halo " + std::to_string(tiles.halo) +
+              ", largest region " + std::to_string(largest) + " faces" +
+              (by_memory && tiles.halo > 0 ? "; a smaller --halo holds fewer" : "")));
         }
       };
     }
