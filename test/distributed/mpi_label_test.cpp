@@ -90,10 +90,29 @@ protected:
   /// `sml label` of the scene into `out`, alone (processes 0) or under mpirun -np P.
   static int label(int processes, const std::string& options, const fs::path& out, std::string& output)
   {
+    return label_scene(scene(), processes, "--threads 2", options, out, output);
+  }
+
+  /// `sml GLOBALS label --scene SCENE --out OUT OPTIONS`, alone (processes 0) or under mpirun -np P.
+  static int label_scene(const fs::path& scene, int processes, const std::string& globals, const std::string& options,
+                         const fs::path& out, std::string& output)
+  {
     const std::string program = processes == 0 ? quoted(sml_test::sml_program()) + " "
                                                : mpirun(processes) + quoted(sml_test::sml_program()) + " ";
-    return run_shell(program + "--threads 2 label --scene " + quoted(scene()) + " --out " + quoted(out) + " " + options,
+    return run_shell(program + globals + " label --scene " + quoted(scene) + " --out " + quoted(out) + " " + options,
                      *root / (out.filename().string() + ".log"), output);
+  }
+
+  /// A synthesized street of about `faces` facets and `views` views of w x h pixels in `dir`.
+  static void synth_street(const fs::path& dir, int faces, int views, int w, int h)
+  {
+    std::string output;
+    ASSERT_EQ(run_shell(quoted(sml_test::sml_program()) + " synth --preset street --faces " + std::to_string(faces) +
+                          " --views " + std::to_string(views) + " --width " + std::to_string(w) + " --height " +
+                          std::to_string(h) + " --out " + quoted(dir),
+                        *root / (dir.filename().string() + "_synth.log"), output),
+              0)
+      << output;
   }
 
   /// Runs the plain program and mpirun -np 1, 2, 4 with `options`; every
@@ -162,28 +181,25 @@ TEST_F(Mpi_label, TiledReportHasSeveralTiles)
 
 TEST_F(Mpi_label, LargeMessagesTravelBitForBit)
 {
-  // The data term's ranges of sums above 1 MiB per process go by the blocking
-  // path of broadcast() (a polite barrier, then MPI_Bcast): the posteriors in
-  // labeled.ply, and so the sums, are the plain run's bytes for 2 and 3 processes.
+  // Large messages: the data term's ranges of sums go in place
+  // (broadcast_bytes: the sizes checked politely, then MPI_Bcast), and the
+  // untiled solve's labels, above 1 MiB, from process 0 by the blocking path
+  // of broadcast() (a polite barrier, then MPI_Bcast): labels.txt and the
+  // posteriors in labeled.ply are the plain run's bytes for 2 and 3 processes.
   const fs::path large = *root / "large_scene";
+  ASSERT_NO_FATAL_FAILURE(synth_street(large, 300000, 3, 160, 120));
   std::string output;
-  ASSERT_EQ(run_shell(quoted(sml_test::sml_program()) +
-                        " synth --preset street --faces 90000 --views 3 --width 160 --height 120 --out " + quoted(large),
-                      *root / "large_synth.log", output),
-            0)
-    << output;
   const auto run = [&](int processes, const fs::path& out) {
-    const std::string program = processes == 0 ? quoted(sml_test::sml_program()) + " "
-                                               : mpirun(processes) + quoted(sml_test::sml_program()) + " ";
-    return run_shell(program + "--threads 1 label --tile-size 0 --scene " + quoted(large) + " --out " + quoted(out),
-                     *root / (out.filename().string() + ".log"), output);
+    return label_scene(large, processes, "--threads 1", "--tile-size 0", out, output);
   };
   const fs::path alone = *root / "large_alone";
   ASSERT_EQ(run(0, alone), 0) << output;
   const nlohmann::json r = nlohmann::json::parse(read_text(alone / "report.json"));
   const std::size_t faces = r.at("inputs").at("faces").get<std::size_t>();
   const std::size_t classes = r.at("inputs").at("classes").size();
-  // Guards the test: the smallest range of 3 processes is above the 1 MiB threshold.
+  // Guards the test: the labels (4 bytes a face) and the smallest range of 3
+  // processes' sums are above broadcast()'s 1 MiB threshold.
+  EXPECT_GT(faces * sizeof(std::int32_t), std::size_t(1) << 20) << faces << " faces";
   EXPECT_GT(faces / 3 * (classes * sizeof(double) + sizeof(float)), std::size_t(1) << 20) << faces << " faces";
   for (const int P : {2, 3}) {
     const fs::path out = *root / ("large_np" + std::to_string(P));
@@ -198,18 +214,10 @@ TEST_F(Mpi_label, TileSizeChosenFromTheMemoryBoundIsTheSameOnEveryProcessCount)
   // Without --tile-size, over the bound: process 0 chooses the size and tells
   // the others; the files are the plain run's for 2 and 3 processes.
   const fs::path scene20k = *root / "scene20k";
+  ASSERT_NO_FATAL_FAILURE(synth_street(scene20k, 20000, 4, 240, 180));
   std::string output;
-  ASSERT_EQ(run_shell(quoted(sml_test::sml_program()) +
-                        " synth --preset street --faces 20000 --views 4 --width 240 --height 180 --out " + quoted(scene20k),
-                      *root / "scene20k.log", output),
-            0)
-    << output;
   const auto run = [&](int processes, const std::string& options, const fs::path& out) {
-    const std::string program = processes == 0 ? quoted(sml_test::sml_program()) + " "
-                                               : mpirun(processes) + quoted(sml_test::sml_program()) + " ";
-    return run_shell(program + "--threads 1 label --halo 0 --scene " + quoted(scene20k) + " --out " + quoted(out) + " " +
-                       options,
-                     *root / (out.filename().string() + ".log"), output);
+    return label_scene(scene20k, processes, "--threads 1", "--halo 0 " + options, out, output);
   };
   ASSERT_EQ(run(0, "--tile-size 0 --max-memory 1", *root / "bound_untiled"), 5) << output;
   const std::size_t at = output.find("needs about ");
