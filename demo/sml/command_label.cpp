@@ -261,9 +261,10 @@ Run add_label_command(CLI::App& app)
       const unsigned threads =
         global_options().threads > 0 ? unsigned(global_options().threads) : unsigned(tbb::info::default_concurrency());
       const double scores_scale = segmentation ? segmentation->options().scale : 1.0;  // --likelihood-scale
-      // Untiled here; a tiled run is checked again once its tiles are known
-      // (tiles_planned below), since its regions in flight may hold more faces.
-      // A step of `sml tiles` other than the merge solves nothing.
+      // The untiled estimate here (a tile size given by number: the least a
+      // tiled run needs, below); a tiled run is checked again once its tiles
+      // are known (tiles_planned below). A step of `sml tiles` other than the
+      // merge solves nothing.
       const bool solves = !tile_job || tile_job->step == sml::internal::Tile_job::Step::merge;
       const std::uint64_t segmentation_need =
         segmentation ? segmentation_peak_bytes(*segmentation, scene.views, threads) : 0;
@@ -276,9 +277,7 @@ Run add_label_command(CLI::App& app)
       // Without --tile-size, a run over the bound is tiled when tiles can fit
       // it: the largest size whose estimate does (Tiling::by_memory). The least
       // a tiled run needs is that with no region in flight.
-      // A tile size given by number is checked against the least a tiled run
-      // needs here, and against its tiles' estimate once they are known.
-      const bool tiles_given = a->tile_size != "auto" && a->tile_size != "0";
+      const bool tiles_given = a->tile_size != "auto" && std::stoi(a->tile_size) > 0;  // "00" is untiled too
       const bool tiles_may_fit = solves && !tile_job && tiled_need(Tile_plan_sizes()) <= limit;
       tiles_by_memory = tiles_may_fit && a->tile_size_option->count() == 0 && limit > 0 && need > limit;
       if (limit > 0 && need > limit && !tiles_by_memory && !(tiles_given && tiles_may_fit)) {
