@@ -386,20 +386,19 @@ void tile_sizes_of_counts(const Cell_counts& counts, int tile_size, int halo, st
   if (tile_size < 1)
     throw std::invalid_argument("tile_sizes_of_counts: tile_size must be >= 1, got " + std::to_string(tile_size));
   if (halo < 0) throw std::invalid_argument("tile_sizes_of_counts: halo must be >= 0, got " + std::to_string(halo));
-  // The blocks of the cells, in (z, y, x) order as make_tile_plan numbers them.
-  std::vector<Cell_coordinates> tiles;
-  tiles.reserve(counts.cells.size());
+  // The block of every cell; the distinct blocks in (z, y, x) order are the
+  // tiles as make_tile_plan numbers them.
+  std::vector<Cell_coordinates> blocks;
+  blocks.reserve(counts.cells.size());
   for (const Cell_coordinates& c : counts.cells)
-    tiles.push_back({floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)});
+    blocks.push_back({floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)});
+  std::vector<Cell_coordinates> tiles = blocks;
   std::sort(tiles.begin(), tiles.end(), Zyx_less());
   tiles.erase(std::unique(tiles.begin(), tiles.end()), tiles.end());
   core_sizes.assign(tiles.size(), 0);
-  for (std::size_t k = 0; k < counts.cells.size(); ++k) {
-    const Cell_coordinates& c = counts.cells[k];
-    const Cell_coordinates b{floor_div(c[0], tile_size), floor_div(c[1], tile_size), floor_div(c[2], tile_size)};
-    core_sizes[std::size_t(std::lower_bound(tiles.begin(), tiles.end(), b, Zyx_less()) - tiles.begin())] +=
+  for (std::size_t k = 0; k < blocks.size(); ++k)
+    core_sizes[std::size_t(std::lower_bound(tiles.begin(), tiles.end(), blocks[k], Zyx_less()) - tiles.begin())] +=
       counts.nodes[k];
-  }
   region_sizes = halo == 0 ? core_sizes : region_sizes_of_counts(counts, tiles, tile_size, halo);
 }
 

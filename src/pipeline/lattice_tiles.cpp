@@ -42,28 +42,33 @@ std::vector<Cell_coordinates> lattice_cells(const std::vector<Eigen::Vector3d>& 
   return cells;
 }
 
-int automatic_tile_size(const std::vector<Cell_coordinates>& cells, std::size_t faces_per_tile)
+namespace {
+
+/// The most cells that `cells` span along an axis (at least 1).
+std::int32_t largest_extent(const std::vector<Cell_coordinates>& cells)
 {
-  if (faces_per_tile == 0) faces_per_tile = 1;
-  if (cells.size() <= faces_per_tile) return 0;
-  // The distinct cells (few: the non-empty cells of the lattice).
-  std::vector<Cell_coordinates> distinct;
-  {
-    Cell_coordinates last{0, 0, 0};
-    for (std::size_t f = 0; f < cells.size(); ++f)
-      if (f == 0 || cells[f] != last) distinct.push_back(last = cells[f]);
-    std::sort(distinct.begin(), distinct.end());
-    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-  }
   std::int32_t extent = 1;
+  if (cells.empty()) return extent;
   for (int a = 0; a < 3; ++a) {
     std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
-    for (const Cell_coordinates& c : distinct) {
+    for (const Cell_coordinates& c : cells) {
       lo = std::min(lo, c[a]);
       hi = std::max(hi, c[a]);
     }
     extent = std::max(extent, hi - lo + 1);
   }
+  return extent;
+}
+
+} // namespace
+
+int automatic_tile_size(const std::vector<Cell_coordinates>& cells, std::size_t faces_per_tile)
+{
+  if (faces_per_tile == 0) faces_per_tile = 1;
+  if (cells.size() <= faces_per_tile) return 0;
+  // The distinct cells (few: the non-empty cells of the lattice).
+  const std::vector<Cell_coordinates> distinct = count_nodes_per_cell(cells).cells;
+  const std::int32_t extent = largest_extent(distinct);
   int best = 0;  // one cell: nothing to tile
   std::vector<Cell_coordinates> blocks;
   for (std::int32_t n = 1; n <= extent; ++n) {
@@ -105,15 +110,7 @@ std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const
     // 2.5 s more at 20M faces (now within the noise of the 3.4 s that the
     // geometry and the plan take there).
     const Cell_counts counts = count_nodes_per_cell(cells);
-    std::int32_t extent = 1;
-    for (int a = 0; a < 3; ++a) {
-      std::int32_t lo = std::numeric_limits<std::int32_t>::max(), hi = std::numeric_limits<std::int32_t>::min();
-      for (const Cell_coordinates& c : counts.cells) {
-        lo = std::min(lo, c[a]);
-        hi = std::max(hi, c[a]);
-      }
-      if (!counts.cells.empty()) extent = std::max(extent, hi - lo + 1);
-    }
+    const std::int32_t extent = largest_extent(counts.cells);
     // Process 0 chooses and tells the others (several processes: each may
     // see another bound, and they must solve the same tiles); size 1 when none
     // fits, whether it fits or not (one tile on a scene of one cell): the run is
