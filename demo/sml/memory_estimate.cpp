@@ -140,9 +140,14 @@ View_scores scores_of(const View& v, double network_scale)
 //    solved, 280 bytes per face. Untiled, that is every face once (410 + 16 C per
 //    face in all). Tiled, each region in flight (core plus halo, one per thread, the
 //    largest first) has its own, so the solved faces are the sum S of the `threads`
-//    largest regions; a tiled run also holds the whole problem the regions are
-//    restricted from, its incidence, the plan and the strips: 110 more bytes per face
-//    of the mesh (per_tiled_face). Calibrated 2026-12-25 (--tile-size auto): 1M faces,
+//    largest regions; a tiled run also holds the incidence of the edges the regions
+//    are restricted from, the plan and the strips: 54 more bytes per face of the mesh
+//    (per_tiled_face; the regions read their terms from the cost tables, potts_terms.h).
+//    Calibrated 2026-12-25, after that change (--tile-size auto, peaks from
+//    /usr/bin/time): 1M faces, 10 views, --threads 2, halo 0 / 1: peaks 446 / 646 MiB,
+//    estimates 716 / 991 (1.61 / 1.53x); 4M faces, 30 views, halo 0 with 1 and 2
+//    threads, halo 1 with 2: 1265 / 1410 / 2122 MiB, estimates 1710 / 2160 / 3210
+//    (1.35 / 1.53 / 1.51x). Before it, with 110 bytes (2026-12-25): 1M faces,
 //    10 views, --threads 2, halo 0 / 1: peaks 503 / 675 MiB, estimates 782 / 1060
 //    (1.55 / 1.57x); 4M faces, 30 views, halo 0 with 1 and 2 threads, halo 1 with 2:
 //    1477 / 1623 / 2324 MiB, estimates 1980 / 2430 / 3470 (1.34 / 1.50 / 1.49x); 20M
@@ -179,9 +184,11 @@ View_scores scores_of(const View& v, double network_scale)
 namespace {
 
 /// What a tiled run holds beside the regions' graphs, per face of the mesh:
-/// the whole coarse or fine problem the regions are restricted from, its
-/// incidence, the tile plan and the seam strips.
-constexpr std::uint64_t per_tiled_face = 110;
+/// the incidence of the edges the regions are restricted from, the tile plan
+/// and the seam strips. (110 until the regions were read from the cost tables
+/// (potts_terms.h) instead of a whole Potts_problem: 56 bytes a face less with
+/// 4 classes, measured 2026-12-25.)
+constexpr std::uint64_t per_tiled_face = 54;
 
 /// The estimate with `solved(F)` faces in the solve's graphs at a time (0: no
 /// solve) and `extra_per_face` more bytes for every face of the mesh.

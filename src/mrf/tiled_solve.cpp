@@ -2,6 +2,7 @@
 // A Potts problem solved in tiles, then seam strips (tiled_solve.h, doc/scale_out.md).
 #include <sml/mrf/tiled_solve.h>
 
+#include <sml/internal/potts_terms.h>
 #include <sml/internal/process_group.h>
 
 #include <tbb/blocked_range.h>
@@ -59,34 +60,38 @@ private:
   tbb::enumerable_thread_specific<std::vector<std::uint32_t>> m_pool;
 };
 
-Potts_problem restrict_with(const Potts_problem& problem, const Potts_incidence& incidence,
+using internal::Potts_terms;
+using Edge = Potts_terms::Edge;
+
+Potts_problem restrict_with(const Potts_terms& terms, const Potts_incidence& incidence,
                             const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
                             std::vector<std::uint32_t>& local)
 {
-  const std::size_t L = std::size_t(problem.num_labels);
+  const std::size_t L = std::size_t(terms.num_labels());
+  const std::vector<Edge>& edges = terms.edges();
   Potts_problem sub;
   sub.num_nodes = region.size();
-  sub.num_labels = problem.num_labels;
+  sub.num_labels = terms.num_labels();
   sub.unary.resize(region.size() * L);
   for (std::size_t i = 0; i < region.size(); ++i) {
     local[region[i]] = std::uint32_t(i);
-    std::copy_n(problem.unary.data() + std::size_t(region[i]) * L, L, sub.unary.data() + i * L);
+    terms.unary_row(region[i], sub.unary.data() + i * L);
   }
   std::vector<std::uint32_t> kept;
   for (std::size_t i = 0; i < region.size(); ++i) {
     const std::uint32_t v = region[i];
     for (std::size_t k = incidence.offsets[v]; k < incidence.offsets[v + 1]; ++k) {
       const std::uint32_t e = incidence.edges[k];
-      const std::uint32_t u = problem.edges[e][0] == v ? problem.edges[e][1] : problem.edges[e][0];
+      const std::uint32_t u = edges[e][0] == v ? edges[e][1] : edges[e][0];
       if (local[u] != npos) {
         if (u >= v) kept.push_back(e);  // each inner edge once (a self-loop is listed once)
         continue;
       }
       // u is fixed: w [l_v != l_u] is w for every label of v but l_u.
-      const double w = problem.weights[e];
+      const double w = terms.weight(e);
       const int lu = labels[u];
       double* row = sub.unary.data() + i * L;
-      for (int l = 0; l < problem.num_labels; ++l)
+      for (int l = 0; l < terms.num_labels(); ++l)
         if (l != lu) row[l] += w;
     }
   }
@@ -94,20 +99,20 @@ Potts_problem restrict_with(const Potts_problem& problem, const Potts_incidence&
   sub.edges.resize(kept.size());
   sub.weights.resize(kept.size());
   for (std::size_t k = 0; k < kept.size(); ++k) {
-    const auto& e = problem.edges[kept[k]];
+    const auto& e = edges[kept[k]];
     sub.edges[k] = {local[e[0]], local[e[1]]};
-    sub.weights[k] = problem.weights[kept[k]];
+    sub.weights[k] = terms.weight(kept[k]);
   }
   for (const std::uint32_t v : region) local[v] = npos;
   return sub;
 }
 
-Region_solve solve_with(const Potts_problem& problem, const Potts_incidence& incidence,
+Region_solve solve_with(const Potts_terms& terms, const Potts_incidence& incidence,
                         const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
                         const Potts_solver& solver, const Alpha_expansion_options& options, Solve_stage stage,
                         std::vector<std::uint32_t>& local)
 {
-  const Potts_problem sub = restrict_with(problem, incidence, region, labels, local);
+  const Potts_problem sub = restrict_with(terms, incidence, region, labels, local);
   Region_solve out;
   out.labels.resize(region.size());
   for (std::size_t i = 0; i < region.size(); ++i) out.labels[i] = labels[region[i]];
@@ -119,10 +124,10 @@ Region_solve solve_with(const Potts_problem& problem, const Potts_incidence& inc
   return out;
 }
 
-void check_region(const Potts_problem& problem, const std::vector<std::uint32_t>& region)
+void check_region(std::size_t num_nodes, const std::vector<std::uint32_t>& region)
 {
   for (std::size_t i = 0; i < region.size(); ++i)
-    if (region[i] >= problem.num_nodes || (i > 0 && region[i] <= region[i - 1]))
+    if (region[i] >= num_nodes || (i > 0 && region[i] <= region[i - 1]))
       throw std::invalid_argument("tiled_solve: a region's nodes must be increasing node indices");
 }
 
@@ -232,24 +237,30 @@ Tile_plan make_tile_plan(std::vector<Cell_coordinates> node_cells, int tile_size
   return plan;
 }
 
-Potts_incidence make_potts_incidence(const Potts_problem& problem)
+namespace {
+
+Potts_incidence incidence_of(std::size_t num_nodes, const std::vector<Edge>& edges)
 {
   Potts_incidence inc;
-  inc.offsets.assign(problem.num_nodes + 1, 0);
-  for (const auto& e : problem.edges) {
+  inc.offsets.assign(num_nodes + 1, 0);
+  for (const auto& e : edges) {
     ++inc.offsets[e[0] + 1];
     if (e[1] != e[0]) ++inc.offsets[e[1] + 1];
   }
   std::partial_sum(inc.offsets.begin(), inc.offsets.end(), inc.offsets.begin());
   inc.edges.resize(inc.offsets.back());
   std::vector<std::size_t> next(inc.offsets.begin(), inc.offsets.end() - 1);
-  for (std::size_t k = 0; k < problem.edges.size(); ++k) {
-    const auto& e = problem.edges[k];
+  for (std::size_t k = 0; k < edges.size(); ++k) {
+    const auto& e = edges[k];
     inc.edges[next[e[0]]++] = std::uint32_t(k);
     if (e[1] != e[0]) inc.edges[next[e[1]]++] = std::uint32_t(k);
   }
   return inc;
 }
+
+} // namespace
+
+Potts_incidence make_potts_incidence(const Potts_problem& problem) { return incidence_of(problem.num_nodes, problem.edges); }
 
 std::vector<std::uint32_t> tile_region(const Tile_plan& plan, std::size_t t, int halo)
 {
@@ -417,24 +428,26 @@ std::vector<std::size_t> tile_region_sizes(const Tile_plan& plan, int halo)
 Potts_problem restrict_potts_problem(const Potts_problem& problem, const Potts_incidence& incidence,
                                      const std::vector<std::uint32_t>& region, const std::vector<int>& labels)
 {
-  check_region(problem, region);
+  check_region(problem.num_nodes, region);
   if (labels.size() != problem.num_nodes) throw std::invalid_argument("restrict_potts_problem: labels do not fit the problem");
   std::vector<std::uint32_t> local(problem.num_nodes, npos);
-  return restrict_with(problem, incidence, region, labels, local);
+  return restrict_with(Potts_terms(problem), incidence, region, labels, local);
 }
 
 Region_solve solve_region(const Potts_problem& problem, const Potts_incidence& incidence,
                           const std::vector<std::uint32_t>& region, const std::vector<int>& labels,
                           const Potts_solver& solver, const Alpha_expansion_options& options, Solve_stage stage)
 {
-  check_region(problem, region);
+  check_region(problem.num_nodes, region);
   if (labels.size() != problem.num_nodes) throw std::invalid_argument("solve_region: labels do not fit the problem");
   std::vector<std::uint32_t> local(problem.num_nodes, npos);
-  return solve_with(problem, incidence, region, labels, solver, options, stage, local);
+  return solve_with(Potts_terms(problem), incidence, region, labels, solver, options, stage, local);
 }
 
-std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_incidence& incidence,
-                                    const Tile_plan& plan, int seam_width)
+namespace {
+
+std::vector<Seam_strip> strips_of(std::size_t num_nodes, const std::vector<Edge>& edges,
+                                  const Potts_incidence& incidence, const Tile_plan& plan, int seam_width)
 {
   if (seam_width < 0) throw std::invalid_argument("seam_strips: seam_width must be >= 0, got " + std::to_string(seam_width));
   std::vector<Seam_strip> strips;
@@ -442,7 +455,7 @@ std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_in
   // Seeds: (pair of tiles, node of one of them with a neighbour in the other).
   const std::uint64_t T = plan.num_tiles();
   std::vector<std::pair<std::uint64_t, std::uint32_t>> seeds;
-  for (const auto& e : problem.edges) {
+  for (const auto& e : edges) {
     const std::uint32_t ta = plan.node_tile[e[0]], tb = plan.node_tile[e[1]];
     if (ta == tb) continue;
     const std::uint64_t key = std::uint64_t(std::min(ta, tb)) * T + std::max(ta, tb);
@@ -456,7 +469,7 @@ std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_in
     if (k == 0 || seeds[k].first != seeds[k - 1].first) first.push_back(k);
   first.push_back(seeds.size());
   strips.resize(first.size() - 1);
-  Node_scratch scratch(problem.num_nodes);
+  Node_scratch scratch(num_nodes);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, strips.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
     std::vector<std::uint32_t>& depth = scratch.local();
     for (std::size_t s = r.begin(); s != r.end(); ++s) {
@@ -473,7 +486,7 @@ std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_in
         const std::uint32_t v = nodes[head];
         if (depth[v] >= std::uint32_t(seam_width)) continue;
         for (std::size_t k = incidence.offsets[v]; k < incidence.offsets[v + 1]; ++k) {
-          const auto& e = problem.edges[incidence.edges[k]];
+          const auto& e = edges[incidence.edges[k]];
           const std::uint32_t u = e[0] == v ? e[1] : e[0];
           if (depth[u] != npos || (plan.node_tile[u] != strip.a && plan.node_tile[u] != strip.b)) continue;
           depth[u] = depth[v] + 1;
@@ -487,13 +500,14 @@ std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_in
   return strips;
 }
 
-std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem, const std::vector<Seam_strip>& strips)
+std::vector<std::vector<std::size_t>> batches_of(std::size_t num_nodes, const std::vector<Edge>& edges,
+                                                 const std::vector<Seam_strip>& strips)
 {
   const std::size_t S = strips.size();
   std::vector<std::vector<std::size_t>> batches;
   if (S == 0) return batches;
   // The strips of every node, CSR.
-  std::vector<std::uint32_t> offsets(problem.num_nodes + 1, 0);
+  std::vector<std::uint32_t> offsets(num_nodes + 1, 0);
   for (const Seam_strip& s : strips)
     for (const std::uint32_t v : s.nodes) ++offsets[v + 1];
   std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
@@ -513,10 +527,10 @@ std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem,
       conflicts.erase(std::unique(conflicts.begin(), conflicts.end()), conflicts.end());
     }
   };
-  for (std::size_t v = 0; v < problem.num_nodes; ++v)
+  for (std::size_t v = 0; v < num_nodes; ++v)
     for (std::uint32_t i = offsets[v]; i < offsets[v + 1]; ++i)
       for (std::uint32_t j = i + 1; j < offsets[v + 1]; ++j) add(member[i], member[j]);
-  for (const auto& e : problem.edges)
+  for (const auto& e : edges)
     for (std::uint32_t i = offsets[e[0]]; i < offsets[e[0] + 1]; ++i)
       for (std::uint32_t j = offsets[e[1]]; j < offsets[e[1] + 1]; ++j) add(member[i], member[j]);
   std::sort(conflicts.begin(), conflicts.end());
@@ -541,16 +555,37 @@ std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem,
   return batches;
 }
 
+} // namespace
+
+std::vector<Seam_strip> seam_strips(const Potts_problem& problem, const Potts_incidence& incidence,
+                                    const Tile_plan& plan, int seam_width)
+{
+  return strips_of(problem.num_nodes, problem.edges, incidence, plan, seam_width);
+}
+
+std::vector<std::vector<std::size_t>> seam_batches(const Potts_problem& problem, const std::vector<Seam_strip>& strips)
+{
+  return batches_of(problem.num_nodes, problem.edges, strips);
+}
+
 Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int>& labels, const Tile_plan& plan,
-                                   const Tiling_options& tiling, const Potts_solver& given_solver,
+                                   const Tiling_options& tiling, const Potts_solver& solver,
                                    const Alpha_expansion_options& options, Solve_stage stage,
                                    Tiled_solve_report* report)
 {
+  return internal::tiled_solve(Potts_terms(problem), labels, plan, tiling, solver, options, stage, report);
+}
+
+Alpha_expansion_result internal::tiled_solve(const Potts_terms& problem, std::vector<int>& labels, const Tile_plan& plan,
+                                             const Tiling_options& tiling, const Potts_solver& given_solver,
+                                             const Alpha_expansion_options& options, Solve_stage stage,
+                                             Tiled_solve_report* report)
+{
   const auto t_start = Clock::now();
-  validate_potts_problem(problem, labels);
-  if (plan.node_tile.size() != problem.num_nodes || plan.node_cells.size() != problem.num_nodes)
+  problem.validate(labels);
+  if (plan.node_tile.size() != problem.num_nodes() || plan.node_cells.size() != problem.num_nodes())
     throw std::invalid_argument("tiled_solve: the tile plan has " + std::to_string(plan.node_tile.size()) +
-                                " nodes, the problem " + std::to_string(problem.num_nodes));
+                                " nodes, the problem " + std::to_string(problem.num_nodes()));
   if (tiling.tile_size < 1 || tiling.halo < 0 || tiling.seam_width < 0)
     throw std::invalid_argument("tiled_solve: tile_size must be >= 1, halo and seam_width >= 0");
   const Potts_solver& solver = solver_or_default(given_solver);
@@ -558,7 +593,7 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
   Alpha_expansion_options inner = options;
   inner.sweep_done = nullptr;
 
-  if (labels.empty()) labels = argmin_unary_labels(problem);
+  if (labels.empty()) labels = problem.argmin_labels();
   Alpha_expansion_result total;
   Tiled_solve_report local_report;
   Tiled_solve_report& rep = report ? *report : local_report;
@@ -566,19 +601,19 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
   rep.tiled = true;
   rep.options = tiling;
   rep.tiles = plan.num_tiles();
-  double energy = total.initial_energy = rep.initial_energy = potts_energy(problem, labels);
+  double energy = total.initial_energy = rep.initial_energy = problem.energy(labels);
   const auto add_result = [&total](const Alpha_expansion_result& r) {
     total.expansions += r.expansions;
     total.accepted_expansions += r.accepted_expansions;
     total.sweeps = std::max(total.sweeps, r.sweeps);
   };
-  const Potts_incidence incidence = make_potts_incidence(problem);
-  Node_scratch scratch(problem.num_nodes);
+  const Potts_incidence incidence = incidence_of(problem.num_nodes(), problem.edges());
+  Node_scratch scratch(problem.num_nodes());
   const int num_steps_hint = 2;  // for the progress callback: tiles, then the seams
 
   // Keeps the step's labels `next` unless they raise the whole energy, and records the step.
   const auto finish_step = [&](Tiled_solve_step& step, std::vector<int>& next, Clock::time_point t0) {
-    const double e = potts_energy(problem, next);
+    const double e = problem.energy(next);
     step.accepted = e <= energy;
     if (step.accepted) {
       labels.swap(next);
@@ -675,8 +710,8 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
   };
 
   // Step 2: the seam strips, batch by batch; the strips of a batch in parallel.
-  const std::vector<Seam_strip> strips = seam_strips(problem, incidence, plan, tiling.seam_width);
-  const std::vector<std::vector<std::size_t>> strip_batches = seam_batches(problem, strips);
+  const std::vector<Seam_strip> strips = strips_of(problem.num_nodes(), problem.edges(), incidence, plan, tiling.seam_width);
+  const std::vector<std::vector<std::size_t>> strip_batches = batches_of(problem.num_nodes(), problem.edges(), strips);
   rep.seam_strips = strips.size();
   rep.seam_batches = strip_batches.size();
   run_batches(strips, strip_batches, "seams");
@@ -691,7 +726,7 @@ Alpha_expansion_result tiled_solve(const Potts_problem& problem, std::vector<int
       cores[t].nodes.assign(plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t]),
                             plan.tile_nodes.begin() + std::ptrdiff_t(plan.tile_offsets[t + 1]));
     }
-    run_batches(cores, seam_batches(problem, cores), "cores");
+    run_batches(cores, batches_of(problem.num_nodes(), problem.edges(), cores), "cores");
     run_batches(strips, strip_batches, "seams again");
   }
   if (options.sweep_done) options.sweep_done(num_steps_hint, num_steps_hint, energy);

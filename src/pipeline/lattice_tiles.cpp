@@ -3,6 +3,7 @@
 #include <sml/lattice_tiles.h>
 
 #include <sml/error.h>
+#include <sml/internal/potts_terms.h>
 #include <sml/internal/process_group.h>
 #include <sml/internal/tiled_labeling.h>
 
@@ -159,18 +160,19 @@ Tile_plan_sizes tile_plan_sizes(const Tile_plan& plan, int halo)
 
 namespace {
 
-/// The untiled solve: by process 0 of current_process_group(), its labels and
-/// result then sent to every process (one process: just the solve).
-Alpha_expansion_result solve_untiled_on_process_0(const Potts_problem& problem, std::vector<int>& labels,
+/// The untiled solve: by process 0 of current_process_group() (the only one
+/// that builds the whole problem), its labels and result then sent to every
+/// process (one process: just the solve).
+Alpha_expansion_result solve_untiled_on_process_0(const Potts_terms& terms, std::vector<int>& labels,
                                                   Solve_stage stage, const Potts_solver& solver,
                                                   const Alpha_expansion_options& options)
 {
   Process_group& group = current_process_group();
-  if (group.size() == 1) return solver.solve(problem, labels, options, stage);
+  if (group.size() == 1) return solver.solve(terms.problem(), labels, options, stage);
   Alpha_expansion_result r;
   Message m;
   if (group.rank() == 0) {
-    r = solver.solve(problem, labels, options, stage);
+    r = solver.solve(terms.problem(), labels, options, stage);
     Message_writer w;
     w.vector(labels).value(r.energy).value(r.initial_energy).vector(r.sweep_energies);
     w.value(std::int32_t(r.sweeps)).value(std::int32_t(r.expansions)).value(std::int32_t(r.accepted_expansions));
@@ -193,15 +195,15 @@ Alpha_expansion_result solve_untiled_on_process_0(const Potts_problem& problem, 
 
 } // namespace
 
-Alpha_expansion_result solve_labeling_mrf(const Potts_problem& problem, std::vector<int>& labels, Solve_stage stage,
+Alpha_expansion_result solve_labeling_mrf(const Potts_terms& terms, std::vector<int>& labels, Solve_stage stage,
                                           const Potts_solver& solver, const Labeling_options& options,
                                           const std::optional<Tile_plan>& plan, Tiled_solve_report& tiling)
 {
   tiling = Tiled_solve_report();
-  if (!plan) return solve_untiled_on_process_0(problem, labels, stage, solver, options.solver);
+  if (!plan) return solve_untiled_on_process_0(terms, labels, stage, solver, options.solver);
   Tiling_options o = options.tiling;
   o.tile_size = plan->tile_size;
-  return tiled_solve(problem, labels, *plan, o, solver, options.solver, stage, &tiling);
+  return tiled_solve(terms, labels, *plan, o, solver, options.solver, stage, &tiling);
 }
 
 } // namespace sml::internal

@@ -58,21 +58,6 @@ Face_geometry geometry_stage(const Labeling_input& in)
                                in.normals);
 }
 
-/// The Potts problem with edge weights mu3 + mu2 * disc_e, where disc_e is
-/// the discontinuity factor exp(-angle^2 / (2 (pi/2)^2)) of edge e.
-Potts_problem make_problem(const Face_geometry& g, const std::vector<double>& disc, const std::vector<float>& unary,
-                           int C, double mu2, double mu3)
-{
-  Potts_problem p;
-  p.num_nodes = g.normals.size();
-  p.num_labels = C;
-  p.unary.assign(unary.begin(), unary.end());
-  p.edges = g.adjacency;
-  p.weights.resize(disc.size());
-  for (std::size_t e = 0; e < disc.size(); ++e) p.weights[e] = mu3 + mu2 * disc[e];
-  return p;
-}
-
 /// The faces that Labeling_input::fixed_labels fixes, in increasing order, with their classes.
 struct Fixed_faces
 {
@@ -114,31 +99,6 @@ void certain_rows(std::vector<float>& costs, const Fixed_faces& fixed, int C)
   for (std::size_t i = 0; i < fixed.faces.size(); ++i) {
     float* row = costs.data() + std::size_t(fixed.faces[i]) * std::size_t(C);
     for (int l = 0; l < C; ++l) row[l] = l == fixed.classes[i] ? 0.f : largest;
-  }
-}
-
-/// Hard unaries for the fixed faces of `p`: 0 for the fixed class and
-/// 1 + 2 W_f for the others, W_f the summed weights of f's edges. Moving f off
-/// its class saves at most W_f in the pairwise terms and costs 1 + 2 W_f, so any
-/// expansion move that moves f is beaten by the same move without f: an exact
-/// move (sml's alpha-expansion, CGAL's) never takes it, and the margin
-/// W_f + 1 >= 1 keeps it so through the rounding of float capacities. The cost
-/// is of the size of the edge weights, not a "big M": the problem's numeric
-/// range is the one it had.
-void make_hard(Potts_problem& p, const Fixed_faces& fixed)
-{
-  if (fixed.empty()) return;
-  std::vector<double> incident(p.num_nodes, 0.0);
-  for (std::size_t e = 0; e < p.edges.size(); ++e)
-    if (p.edges[e][0] != p.edges[e][1]) {  // self-loops cost nothing
-      incident[p.edges[e][0]] += p.weights[e];
-      incident[p.edges[e][1]] += p.weights[e];
-    }
-  const std::size_t C = std::size_t(p.num_labels);
-  for (std::size_t i = 0; i < fixed.faces.size(); ++i) {
-    const std::size_t f = fixed.faces[i];
-    for (std::size_t l = 0; l < C; ++l)
-      p.unary[f * C + l] = int(l) == fixed.classes[i] ? 0.0 : 1.0 + 2.0 * incident[f];
   }
 }
 
@@ -203,8 +163,9 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
         throw std::invalid_argument("labeling: the coarse label of fixed face " + std::to_string(fixed.faces[i]) +
                                     " is not its fixed class " + std::to_string(fixed.classes[i]));
   } else if (prior_entry.needs_coarse && prior_entry.needs_coarse(options)) {
-    Potts_problem p = make_problem(g, disc, data_costs, C, 0.0, options.coarse_smoothness);
-    make_hard(p, fixed);
+    // Edge weights coarse_smoothness (mu2 = 0); the fixed faces' rows hard (Potts_terms::set_hard_rows).
+    Potts_terms p(F, C, g.adjacency, data_costs.data(), nullptr, 0.f, disc, 0.0, options.coarse_smoothness);
+    p.set_hard_rows(fixed.faces, fixed.classes);
     report.coarse = solve_labeling_mrf(p, coarse, Solve_stage::coarse, solver, options, tiles, report.coarse_tiling);
     check_kept(coarse, fixed, "coarse solve", solver);
   }
@@ -252,12 +213,12 @@ std::vector<int> mrf_stages(const Face_geometry& g, const std::vector<float>& da
       r.prior_seconds = report.prior_seconds;
     }
     t0 = Clock::now();
-    // The unaries data + mu1 prior, summed in float as the tables are, written
-    // straight into the problem (no faces x classes copy held through the solve).
-    Potts_problem fine = make_problem(g, disc, data_costs, C, w.mu2, w.mu3);
-    if (!prior.empty())
-      for (std::size_t i = 0; i < fine.unary.size(); ++i) fine.unary[i] = double(data_costs[i] + float(w.mu1) * prior[i]);
-    make_hard(fine, fixed);  // the whole unary of a fixed face, prior included
+    // The unaries data + mu1 prior, summed in float as the tables are, the
+    // edge weights mu3 + mu2 disc_e, read from the tables by the solve (a tiled
+    // solve a region at a time: no faces x classes doubles held through it).
+    Potts_terms fine(F, C, g.adjacency, data_costs.data(), prior.empty() ? nullptr : prior.data(), float(w.mu1), disc,
+                     w.mu2, w.mu3);
+    fine.set_hard_rows(fixed.faces, fixed.classes);  // the whole unary of a fixed face, prior included
     const std::vector<int> before = labels;
     report.fine = solve_labeling_mrf(fine, labels, Solve_stage::fine, solver, options, tiles, report.fine_tiling);
     check_kept(labels, fixed, "fine solve", solver);

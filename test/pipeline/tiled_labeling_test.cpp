@@ -341,11 +341,11 @@ TEST_F(Tiled_labeling, WithoutTileSizeARunOverTheMemoryBoundIsTiledToFitIt)
   // The untiled run asked for by name is refused under the same bound.
   const sml_test::Run_result asked = run("--tile-size 0" + bound, *root / "mem_asked");
   EXPECT_EQ(asked.exit_code, 5) << asked.output;
-  // Below what any tiling needs (the solve's 280 bytes a face, less the 110
+  // Below what any tiling needs (the solve's 280 bytes a face, less the 54
   // a tiled run adds, with 25% headroom): refused at once, nothing written.
   const fs::path none = *root / "mem_none";
   const sml_test::Run_result low =
-    run(" --max-memory " + kib(untiled_mib - 200.0 * 1.25 * faces / double(1 << 20)), none);
+    run(" --max-memory " + kib(untiled_mib - 250.0 * 1.25 * faces / double(1 << 20)), none);
   EXPECT_EQ(low.exit_code, 5) << low.output;
   EXPECT_EQ(low.output.find("tiles chosen"), std::string::npos) << low.output;
   EXPECT_FALSE(fs::exists(none / "labels.txt"));

@@ -7,6 +7,7 @@
 /// Labeling_options::tiling (doc/scale_out.md). Not part of the stable API.
 
 #include <sml/labeling_options.h>
+#include <sml/internal/potts_terms.h>
 #include <sml/mrf/tiled_solve.h>
 
 #include <optional>
@@ -26,10 +27,11 @@ Tile_plan_sizes tile_plan_sizes(const Tile_plan& plan, int halo);
 std::optional<Tile_plan> labeling_tile_plan(const Face_geometry& geometry, const Labeling_options& options,
                                             Labeling_report& report);
 
-/// Solves `problem` with `solver`, untiled when `plan` is empty, else by
-/// tiled_solve() with `options.tiling`'s halo and seam width; `tiling`
-/// receives the tiled solve's report (`tiled` false when untiled).
-Alpha_expansion_result solve_labeling_mrf(const Potts_problem& problem, std::vector<int>& labels, Solve_stage stage,
+/// Solves the problem of `terms` with `solver`, untiled when `plan` is empty
+/// (the whole Potts_problem built, on process 0 only), else by tiled_solve()
+/// with `options.tiling`'s halo and seam width, which reads the terms a region
+/// at a time; `tiling` receives the tiled solve's report (`tiled` false when untiled).
+Alpha_expansion_result solve_labeling_mrf(const Potts_terms& terms, std::vector<int>& labels, Solve_stage stage,
                                           const Potts_solver& solver, const Labeling_options& options,
                                           const std::optional<Tile_plan>& plan, Tiled_solve_report& tiling);
 
