@@ -147,7 +147,9 @@ View_scores scores_of(const View& v, double network_scale)
 //    /usr/bin/time): 1M faces, 10 views, --threads 2, halo 0 / 1: peaks 446 / 646 MiB,
 //    estimates 716 / 991 (1.61 / 1.53x); 4M faces, 30 views, halo 0 with 1 and 2
 //    threads, halo 1 with 2: 1265 / 1410 / 2122 MiB, estimates 1710 / 2160 / 3210
-//    (1.35 / 1.53 / 1.51x). Before it, with 110 bytes (2026-12-25): 1M faces,
+//    (1.35 / 1.53 / 1.51x); 20M faces, 60 views, halo 0 (33 tiles), one thread on each
+//    of 2 MPI processes: 6149 MiB per process, estimate 8130 (1.32x). Before it, with
+//    110 bytes (2026-12-25): 1M faces,
 //    10 views, --threads 2, halo 0 / 1: peaks 503 / 675 MiB, estimates 782 / 1060
 //    (1.55 / 1.57x); 4M faces, 30 views, halo 0 with 1 and 2 threads, halo 1 with 2:
 //    1477 / 1623 / 2324 MiB, estimates 1980 / 2430 / 3470 (1.34 / 1.50 / 1.49x); 20M
