@@ -18,6 +18,7 @@
 #include <sml/synth/synthesize.h>
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -252,6 +253,39 @@ TEST(Fixed_labels, Round_trip_keeps_every_correction_and_lowers_the_energy_local
   // a correction also moves faces of its lattice cell that it does not touch
   // (measured: 95.5% of the changed faces joined to a correction, 70.3% within 8 rings).
   round_trip(sml::Prior("local"), 0.9, 0.6);
+}
+
+TEST(Fixed_labels, Tiled_solves_keep_every_correction)
+{
+  // The tiled solves read the fixed faces' hard rows from the terms
+  // (internal::Potts_terms::set_hard_rows), region by region: every correction
+  // stays, whatever tile a face falls in, with one thread or two.
+  const Street& s = street();
+  const int C = int(s.scene.num_classes());
+  sml::Labeling_options o;
+  o.tiling.tile_size = 1;
+  o.tiling.halo = 1;
+  const sml::Scene_labeling before = sml::label_scene(s.scene, o);
+  ASSERT_TRUE(before.report.fine_tiling.tiled);
+  ASSERT_GE(before.report.fine_tiling.tiles, 2u);
+  const std::vector<int> fixed = corrections_of(before.labels, C, 20261225);
+  ASSERT_GE(sml::count_fixed_faces(fixed), before.labels.size() / 100);
+  const sml::Scene_labeling after = sml::label_scene(s.scene, o, fixed);
+  std::size_t moved = 0;
+  for (std::size_t f = 0; f < fixed.size(); ++f)
+    if (fixed[f] >= 0) {
+      ASSERT_EQ(after.labels[f], fixed[f]) << "face " << f << " lost its correction";
+      moved += before.labels[f] != fixed[f] ? 1 : 0;
+    }
+  EXPECT_GT(moved, 0u);  // the corrections are not the labels the run gave anyway
+  // The tiled energy counts a fixed face's hard row (0 for its class, prior
+  // included), as the report's terms do: they add up to it.
+  const sml::Energy_weights& w = after.report.weights;
+  EXPECT_NEAR(after.report.data_energy + w.mu1 * after.report.prior_energy + w.mu2 * after.report.disc_energy +
+                w.mu3 * after.report.smooth_energy,
+              after.report.total_energy, 1e-6 * std::abs(after.report.total_energy) + 1e-3);
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  EXPECT_EQ(sml::label_scene(s.scene, o, fixed).labels, after.labels);
 }
 
 TEST(Fixed_labels, Argmax_keeps_them_and_every_face_fixed_gives_them_back)
