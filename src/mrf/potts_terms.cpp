@@ -52,38 +52,28 @@ void Potts_terms::set_hard_rows(const std::vector<std::uint32_t>& nodes, const s
   m_hard_nodes = nodes;
 }
 
+const double* Potts_terms::hard_row(std::size_t v) const
+{
+  if (m_hard_nodes.empty()) return nullptr;
+  const auto it = std::lower_bound(m_hard_nodes.begin(), m_hard_nodes.end(), std::uint32_t(v));
+  if (it == m_hard_nodes.end() || *it != v) return nullptr;
+  return m_hard_rows.data() + std::size_t(it - m_hard_nodes.begin()) * std::size_t(m_num_labels);
+}
+
 void Potts_terms::unary_row(std::size_t v, double* row) const
 {
   const std::size_t L = std::size_t(m_num_labels);
-  if (!m_hard_nodes.empty()) {
-    const auto it = std::lower_bound(m_hard_nodes.begin(), m_hard_nodes.end(), std::uint32_t(v));
-    if (it != m_hard_nodes.end() && *it == v) {
-      std::copy_n(m_hard_rows.data() + std::size_t(it - m_hard_nodes.begin()) * L, L, row);
-      return;
-    }
-  }
-  if (m_problem) {
-    std::copy_n(m_problem->unary.data() + v * L, L, row);
+  if (const double* hard = hard_row(v)) {
+    std::copy_n(hard, L, row);
     return;
   }
-  const float* a = m_a + v * L;
-  if (m_b) {
-    const float* b = m_b + v * L;
-    for (std::size_t l = 0; l < L; ++l) row[l] = double(a[l] + m_b_scale * b[l]);
-  } else {
-    for (std::size_t l = 0; l < L; ++l) row[l] = double(a[l]);
-  }
+  for (std::size_t l = 0; l < L; ++l) row[l] = table_cost(v * L + l);
 }
 
 double Potts_terms::unary_cost(std::size_t v, int l) const
 {
-  const std::size_t L = std::size_t(m_num_labels), i = v * L + std::size_t(l);
-  if (!m_hard_nodes.empty()) {
-    const auto it = std::lower_bound(m_hard_nodes.begin(), m_hard_nodes.end(), std::uint32_t(v));
-    if (it != m_hard_nodes.end() && *it == v) return m_hard_rows[std::size_t(it - m_hard_nodes.begin()) * L + std::size_t(l)];
-  }
-  if (m_problem) return m_problem->unary[i];
-  return m_b ? double(m_a[i] + m_b_scale * m_b[i]) : double(m_a[i]);
+  const double* hard = hard_row(v);
+  return hard ? hard[l] : table_cost(v * std::size_t(m_num_labels) + std::size_t(l));
 }
 
 void Potts_terms::validate(const std::vector<int>& labels) const
@@ -136,13 +126,10 @@ double Potts_terms::energy(const std::vector<int>& labels) const
     const int l = labels[v];
     if (l < 0 || l >= m_num_labels)
       throw std::invalid_argument("potts_energy: label of node " + std::to_string(v) + " is out of range");
-    const std::size_t i = v * L + std::size_t(l);
     if (h < m_hard_nodes.size() && m_hard_nodes[h] == v)
       energy += m_hard_rows[h++ * L + std::size_t(l)];
-    else if (m_problem)
-      energy += m_problem->unary[i];
     else
-      energy += m_b ? double(m_a[i] + m_b_scale * m_b[i]) : double(m_a[i]);
+      energy += table_cost(v * L + std::size_t(l));
   }
   const std::vector<Edge>& edges = *m_edges;
   for (std::size_t e = 0; e < edges.size(); ++e)

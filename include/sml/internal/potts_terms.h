@@ -73,6 +73,15 @@ public:
   Potts_problem problem() const;
 
 private:
+  /// The unary at index `i` (node x num_labels + label) of the tables, the one formula.
+  double table_cost(std::size_t i) const
+  {
+    if (m_problem) return m_problem->unary[i];
+    return m_b ? double(m_a[i] + m_b_scale * m_b[i]) : double(m_a[i]);
+  }
+  /// The hard row of node `v`, or null when `v` is not fixed.
+  const double* hard_row(std::size_t v) const;
+
   std::size_t m_num_nodes = 0;
   int m_num_labels = 0;
   const std::vector<Edge>* m_edges = nullptr;
