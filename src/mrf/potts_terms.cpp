@@ -78,11 +78,8 @@ double Potts_terms::unary_cost(std::size_t v, int l) const
 
 void Potts_terms::validate(const std::vector<int>& labels) const
 {
-  if (m_problem && m_hard_nodes.empty()) {
-    validate_potts_problem(*m_problem, labels);
-    return;
-  }
-  // validate_potts_problem's checks and messages, on the values the terms give.
+  // The checks and messages of validate_potts_problem (which calls this one
+  // after the sizes of a Potts_problem's tables), on the values the terms give.
   if (m_num_labels < 1 && m_num_nodes > 0) throw std::invalid_argument("Potts problem: num_labels must be at least 1");
   if (m_num_nodes > std::size_t(1) << 31) throw std::invalid_argument("Potts problem: more than 2^31 nodes");
   const std::size_t L = std::size_t(std::max(m_num_labels, 0));
@@ -113,7 +110,6 @@ void Potts_terms::validate(const std::vector<int>& labels) const
 
 double Potts_terms::energy(const std::vector<int>& labels) const
 {
-  if (m_problem && m_hard_nodes.empty()) return potts_energy(*m_problem, labels);
   if (labels.size() != m_num_nodes)
     throw std::invalid_argument("potts_energy: " + std::to_string(labels.size()) + " labels for " +
                                 std::to_string(m_num_nodes) + " nodes");
@@ -139,7 +135,6 @@ double Potts_terms::energy(const std::vector<int>& labels) const
 
 std::vector<int> Potts_terms::argmin_labels() const
 {
-  if (m_problem && m_hard_nodes.empty()) return argmin_unary_labels(*m_problem);
   std::vector<int> labels(m_num_nodes, 0);
   std::vector<double> row(std::size_t(std::max(m_num_labels, 0)));
   for (std::size_t v = 0; v < m_num_nodes; ++v) {
